@@ -70,3 +70,22 @@ def test_runs_are_deterministic():
     assert a.metrics == b.metrics
     np.testing.assert_array_equal(a.follower_position_ft, b.follower_position_ft)
     np.testing.assert_array_equal(a.element_tension_lbf, b.element_tension_lbf)
+
+
+def test_undeployed_steady_time_grows_with_the_line_left_on_the_reel():
+    """Holding the reel shut is charged by the line left on it, continuously (no flat penalty)."""
+    from tether_env.metrics import undeployed_penalty_s
+
+    q = te.ObjectiveParams()
+    assert undeployed_penalty_s(1000.0, 1000.0, q) == 0.0
+    assert undeployed_penalty_s(1000.0, 500.0, q) == pytest.approx(500.0 / q.undeployed_rate_fps)
+    scenario = te.Scenario(n_beads=10)
+    shut = te.simulate(te.ConstantBrake(5000.0), scenario).metrics
+    assert shut["deployed"] == 0.0
+    assert shut["t_steady_s"] == pytest.approx(shut["impact_time_s"] + 1000.0 / q.undeployed_rate_fps, rel=1e-3)
+    partial = te.simulate(te.LLM(r1=60.0, r2=100.0), scenario)  # stalls part-way out
+    assert partial.metrics["deployed"] == 0.0
+    left = 1000.0 - partial.payout_ft[-1]
+    assert 0.0 < left < 1000.0
+    assert partial.metrics["t_steady_s"] == pytest.approx(partial.impact_time_s + left / q.undeployed_rate_fps, abs=0.01)
+    assert partial.metrics["J_steady"] < shut["J_steady"]

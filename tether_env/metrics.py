@@ -16,8 +16,9 @@ Time to steady state ``t_ss``
     "the lead and follower projectiles fall at the same speed": the relative motion of
     the snatch, the rebound and the slack-taut oscillation has died out. Gravity cancels
     from the difference, and the slow deceleration of the tow is common to both. It is
-    the snatch time if nothing exceeds the band after snatch, and the flight time if the
-    line never reaches full length. With the paper's table it gives 14.5 / 26.4 / 9.1 s
+    the snatch time if nothing exceeds the band after snatch. If the line never reaches
+    full length, ``t_ss`` is the flight time plus the line left on the reel over
+    ``undeployed_rate_fps`` (50 ft/s): the term grows continuously with the line left. With the paper's table it gives 14.5 / 26.4 / 9.1 s
     for nominal / LRM / designed LLM against the paper's 13.6 / 27.2 / 10.3 s.
 Deployment window
     From release to ``t_ss``. The paper's loads are loads at snatch; after it the tow
@@ -147,6 +148,12 @@ def steady_state_time(
     return float(mid[hits[-1]])
 
 
+def undeployed_penalty_s(tether_length_ft: float, payout_ft: float, params: ObjectiveParams | None = None) -> float:
+    """Time added to ``t_ss`` for the line left on the reel [s]: ``(L - s) / undeployed_rate_fps``."""
+    q = params or ObjectiveParams()
+    return max(tether_length_ft - payout_ft, 0.0) / q.undeployed_rate_fps
+
+
 def compute_metrics(
     result: DeploymentResult,
     nominal_impact_ft: tuple[float, float] | None,
@@ -169,6 +176,8 @@ def compute_metrics(
     deployed = snatch >= 0.0
     relative_velocity = result.follower_velocity_fps - result.lead_velocity_fps
     t_ss = steady_state_time(t, relative_velocity, snatch, q.steady_band_g, q.steady_window_s)
+    if not deployed and t.size:
+        t_ss += undeployed_penalty_s(result.scenario.tether.length_ft, float(result.payout_ft[-1]), q)
     # records cover the interval that ends at their time: keep those that start before t_ss
     spacing = float(t[1] - t[0]) if t.size > 1 else 0.0
     window = t <= t_ss + spacing

@@ -251,6 +251,13 @@ class ObjectiveParams:
     """Relative acceleration of follower and lead below which the system is steady [g]."""
     steady_window_s: float = 0.05
     """Averaging window of that relative acceleration [s]."""
+    undeployed_rate_fps: float = 50.0
+    """A line not fully out at the end has ``t_ss`` = end time + line left on the reel / this rate [ft/s].
+
+    The steady-state term then grows continuously with the line left on the reel, so
+    holding the reel shut is never a cheap way out of the snatch (a flat penalty would
+    make "never deploy" a local optimum); with no line left it is the end time, as for a
+    line that snatches at the end."""
 
     def __post_init__(self) -> None:
         _positive("objective.accel_limit_g", self.accel_limit_g)
@@ -264,3 +271,4 @@ class ObjectiveParams:
             check_range("objective.weights[k]", w, 0.0, 1e6)
         _positive("objective.steady_band_g", self.steady_band_g)
         _positive("objective.steady_window_s", self.steady_window_s)
+        _positive("objective.undeployed_rate_fps", self.undeployed_rate_fps)
