@@ -5,7 +5,7 @@ import pytest
 
 import tether_env as te
 from tether_env import physics as dyn
-from tether_env.laws import B_COMMAND
+from tether_env.laws import B_COMMAND, B_RATE_CAP, B_RATE_DECEL, B_RATE_GAIN
 from tether_env.units import FOOT_M, lbf_to_n
 
 
@@ -84,3 +84,43 @@ def test_a_held_brake_holds_the_reel():
     sim.advance(2.0)
     r = sim.result()
     assert np.all(r.payout_ft == 0.0)
+
+
+@pytest.mark.parametrize(("payout", "rate"), [(0.0, 100.0), (0.0, 260.0), (700.0, 150.0), (950.0, 40.0), (1000.0, 6.0)])
+def test_tapered_rate_limit_is_its_formula(payout, rate):
+    law = te.TaperedRateLimit(r1=60.0, r2=250.0, end_rate_fps=5.0)
+    v_ref = min(250.0, np.sqrt(2.0 * 60.0 * (1000.0 - payout) + 25.0))
+    assert law.rate_limit_fps(payout) == pytest.approx(v_ref, rel=1e-12)
+    expected = 1697.26 * (rate - v_ref) ** 2 + 1.0 if rate > v_ref else 1.0
+    assert law.force_lbf(payout, rate) == pytest.approx(expected, rel=1e-12)
+    b = law.coefficients(1000.0)
+    kernel = dyn.brake_force(b, payout * FOOT_M, rate * FOOT_M, 1000.0 * FOOT_M)
+    assert kernel == pytest.approx(lbf_to_n(expected), rel=1e-9)
+
+
+def test_tapered_rate_limit_arrives_slowly_and_is_designable():
+    law = te.TaperedRateLimit()
+    result = te.simulate(law, te.Scenario(n_beads=20))
+    assert result.metrics["deployed"] == 1.0
+    # the rate follows the taper: just before full length it is near v_end, far below the cap
+    near_end = (result.payout_ft > 990.0) & (result.payout_ft < 999.0)
+    assert np.all(result.payout_rate_fps[near_end] < law.rate_limit_fps(990.0) + 2.0)
+    assert result.max_payout_rate_fps < law.r2 + 5.0
+    assert law.with_design_parameters(30.0, 200.0) == te.TaperedRateLimit(r1=30.0, r2=200.0)
+    with pytest.raises(ValueError, match=r"TaperedRateLimit\.r1"):
+        te.TaperedRateLimit(r1=0.0)
+
+
+def test_commanded_rate_limit_replaces_the_cap_and_keeps_the_taper():
+    taper = te.TaperedRateLimit(r1=60.0, r2=250.0)
+    b = te.CommandedBrake(passive=taper, commanded_rate_limit=True).coefficients(1000.0)
+    assert b[B_RATE_CAP] == np.inf and b[B_RATE_DECEL] == pytest.approx(60.0 * FOOT_M)
+    b_none = te.CommandedBrake(commanded_rate_limit=True).coefficients(1000.0)
+    assert b_none[B_RATE_GAIN] == pytest.approx(te.LRM().coefficients(1000.0)[B_RATE_GAIN])
+    sim = te.Deployment(te.Scenario(n_beads=10), te.CommandedBrake(passive=taper, commanded_rate_limit=True))
+    sim.set_rate_limit(100.0)
+    assert sim.brake[B_RATE_CAP] == pytest.approx(100.0 * FOOT_M)
+    sim.advance(3.0)
+    assert sim.result().payout_rate_fps.max() < 101.0
+    with pytest.raises(ValueError, match="commanded_rate_limit"):
+        te.Deployment(te.Scenario(n_beads=10), te.CommandedBrake()).set_rate_limit(100.0)

@@ -156,6 +156,55 @@ class LLM(ReelLaw):
 
 
 @dataclass(frozen=True)
+class TaperedRateLimit(ReelLaw):
+    """A pay-out rate limit that tapers towards full length, held by a stiff clutch (the package's own).
+
+    ``s_dot <= v_ref(s) = min(R2, sqrt(2 R1 (L - s) + v_end^2))``: the line pays out freely
+    up to the cap R2, then the allowed rate falls along a constant deceleration R1, so the
+    reel reaches full length at ``v_end``. The clutch is the LRM's: ``F_r = G (s_dot -
+    v_ref)^2 + 1`` [lbf] above the limit, with the LRM's gain G, so a rate above the limit
+    meets a force that grows within one physics step.
+    """
+
+    r1: float = 60.0
+    """Design deceleration R1 of the taper [ft/s^2]."""
+    r2: float = 250.0
+    """Rate cap R2 [ft/s]."""
+    end_rate_fps: float = 5.0
+    """Rate v_end allowed at full length [ft/s]."""
+    clutch_gain: float = 1697.26
+    """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
+    name: ClassVar[str] = "taper"
+
+    def __post_init__(self) -> None:
+        check_range("TaperedRateLimit.r1", self.r1, 0.0, 1e6, low_open=True)
+        check_range("TaperedRateLimit.r2", self.r2, 0.0, 1e4)
+        check_range("TaperedRateLimit.end_rate_fps", self.end_rate_fps, 0.0, 1e4)
+        check_range("TaperedRateLimit.clutch_gain", self.clutch_gain, 0.0, 1e9, low_open=True)
+
+    def coefficients(self, tether_length_ft: float) -> np.ndarray:  # noqa: D102
+        b = zero_coefficients()
+        b[B_CONST] = lbf_to_n(BASE_FORCE_LBF)
+        b[B_RATE_GAIN] = lbf_per_fps2_to_si(self.clutch_gain)
+        b[B_RATE_CAP] = self.r2 * FOOT_M
+        b[B_RATE_DECEL] = self.r1 * FOOT_M
+        b[B_RATE_END] = self.end_rate_fps * FOOT_M
+        return b
+
+    def rate_limit_fps(self, payout_ft: float, tether_length_ft: float = 1000.0) -> float:
+        """The allowed pay-out rate v_ref(s) [ft/s] at pay-out ``s`` [ft]."""
+        remaining = max(tether_length_ft - payout_ft, 0.0)
+        return min(self.r2, math.sqrt(2.0 * self.r1 * remaining + self.end_rate_fps**2))
+
+    @property
+    def design_parameters(self) -> tuple[float, float]:  # noqa: D102
+        return (self.r1, self.r2)
+
+    def with_design_parameters(self, *values: float) -> TaperedRateLimit:  # noqa: D102
+        return replace(self, r1=float(values[0]), r2=float(values[1]))
+
+
+@dataclass(frozen=True)
 class ConstantBrake(ReelLaw):
     """A constant friction brake of ``force_lbf`` [lbf]."""
 
@@ -184,24 +233,41 @@ class CommandedBrake(ReelLaw):
     """Passive law evaluated at every physics step beside the command."""
     initial_command_lbf: float = 0.0
     """Commanded force before the first command [lbf]."""
+    commanded_rate_limit: bool = False
+    """Also command the rate limit of a stiff clutch (the LRM's mechanism with a moving
+    threshold, :meth:`~tether_env.simulate.Deployment.set_rate_limit`). The command replaces
+    the passive law's rate cap; its length terms and taper stay."""
+    clutch_gain: float = 1697.26
+    """Gain of that clutch [lbf/(ft/s)^2] when the passive law has no rate term (the paper's LRM R1)."""
     name: ClassVar[str] = "commanded"
 
     def __post_init__(self) -> None:
         if not isinstance(self.passive, ReelLaw) or isinstance(self.passive, CommandedBrake):
             raise ValueError(f"CommandedBrake.passive must be a passive ReelLaw, got {self.passive!r}")
         check_range("CommandedBrake.initial_command_lbf", self.initial_command_lbf, 0.0, 1e6)
+        check_range("CommandedBrake.clutch_gain", self.clutch_gain, 0.0, 1e9, low_open=True)
 
     def coefficients(self, tether_length_ft: float) -> np.ndarray:  # noqa: D102
         b = self.passive.coefficients(tether_length_ft).copy()
         b[B_COMMAND] = lbf_to_n(self.initial_command_lbf)
+        if self.commanded_rate_limit:
+            if b[B_RATE_GAIN] <= 0.0:
+                b[B_RATE_GAIN] = lbf_per_fps2_to_si(self.clutch_gain)
+            b[B_RATE_CAP] = np.inf  # until the first command
         return b
 
 
-LAWS: dict[str, type[ReelLaw]] = {"none": NoBrake, "lrm": LRM, "llm": LLM, "constant": ConstantBrake}
+LAWS: dict[str, type[ReelLaw]] = {
+    "none": NoBrake,
+    "lrm": LRM,
+    "llm": LLM,
+    "taper": TaperedRateLimit,
+    "constant": ConstantBrake,
+}
 
 
 def make_law(law: str | ReelLaw) -> ReelLaw:
-    """A law object from a name (``"none"``, ``"lrm"``, ``"llm"``, with the paper's R1, R2) or a law."""
+    """A law object from a name (``"none"``, ``"lrm"``, ``"llm"`` with the paper's R1, R2, ``"taper"``) or a law."""
     if isinstance(law, ReelLaw):
         return law
     if isinstance(law, str) and law in LAWS:

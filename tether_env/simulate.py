@@ -10,7 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import physics as dyn
-from .laws import B_COMMAND, CommandedBrake, ReelLaw, make_law
+from .laws import B_COMMAND, B_RATE_CAP, CommandedBrake, ReelLaw, make_law
 from .metrics import compute_metrics
 from .params import ObjectiveParams, Scenario, check_range
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2, lbf_to_n
@@ -219,6 +219,16 @@ class Deployment:
             raise ValueError("set_command needs a CommandedBrake law")
         check_range("force_lbf", force_lbf, 0.0, 1e6)
         self.brake[B_COMMAND] = lbf_to_n(force_lbf)
+
+    def set_rate_limit(self, rate_fps: float) -> None:
+        """Set the commanded pay-out rate limit of the clutch [ft/s].
+
+        Needs a :class:`~tether_env.laws.CommandedBrake` with ``commanded_rate_limit=True``.
+        """
+        if not isinstance(self.law, CommandedBrake) or not self.law.commanded_rate_limit:
+            raise ValueError("set_rate_limit needs a CommandedBrake law with commanded_rate_limit=True")
+        check_range("rate_fps", rate_fps, 0.0, 1e5)
+        self.brake[B_RATE_CAP] = rate_fps * FOOT_M
 
     # -- stepping -------------------------------------------------------------------------
     def advance(self, duration_s: float, *, stop_at_lock: bool = False) -> int:
