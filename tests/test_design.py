@@ -45,11 +45,60 @@ def test_command_line_saves_json(tmp_path, monkeypatch, capsys):
     module = importlib.import_module("tether_env.design")  # the module; tether_env.design is the function
 
     # keep the smoke test cheap: design on the small line
-    real_design = module.design
-    monkeypatch.setattr(module, "design", lambda law, **kw: real_design(law, SMALL, **kw))
+    monkeypatch.setattr(module, "design_scenarios", lambda name: [SMALL])
     path = tmp_path / "d.json"
     assert main(["--law", "lrm", "--json", str(path), "--max-evaluations", "6"]) == 0
     data = json.loads(path.read_text())
     assert data["law"] == "lrm"
+    assert data["design"] == "design_point"
+    assert data["command"].startswith("python -m tether_env.design --law lrm")
     assert data["objective_J"] <= data["initial_J"]
     assert "R1 =" in capsys.readouterr().out
+
+
+def test_named_design_scenarios():
+    from tether_env.design import DESIGN_NAMES, DISTRIBUTION_SIZE, design_scenarios
+
+    assert design_scenarios("design_point") == [te.Scenario()]
+    assert design_scenarios("drop_speed_900")[0].drop_speed_fps == 900.0
+    assert design_scenarios("mass_ratio_0.005")[0].mass_ratio == 0.005
+    spread = design_scenarios("distribution")
+    assert len(spread) == DISTRIBUTION_SIZE
+    assert spread == design_scenarios("distribution")  # a fixed set
+    assert all(te.ScenarioRanges().contains(s) for s in spread)
+    assert "distribution" in DESIGN_NAMES
+    with pytest.raises(ValueError, match="design name"):
+        design_scenarios("nowhere")
+
+
+DESIGN_DIR = "tether_env/data/designs"
+
+
+@pytest.mark.parametrize("law", ["llm", "lrm", "taper"])
+def test_every_saved_design_loads_and_records_its_command(law):
+    from importlib import resources
+
+    from tether_env.design import DESIGN_NAMES, load_design
+
+    for name in DESIGN_NAMES:
+        path = resources.files("tether_env").joinpath(f"data/designs/{law}_{name}.json")
+        data = json.loads(path.read_text())
+        expected = f"python -m tether_env.design --law {law} --at {name} --json {DESIGN_DIR}/{law}_{name}.json"
+        assert data["command"] == expected
+        designed = load_design(law, name)
+        assert designed.name == law
+        assert designed.design_parameters == (data["r1"], data["r2"])
+        assert data["objective_J"] <= data["initial_J"]
+
+
+def test_law_specifications():
+    from tether_env.design import law_from_spec
+
+    assert law_from_spec("lrm") == te.LRM()
+    assert law_from_spec("taper") == te.TaperedRateLimit()
+    assert law_from_spec("llm:design_point") == te.load_design("llm", "design_point")
+    law = te.LLM(0.3, 200.0)
+    assert law_from_spec(law) is law
+    for bad in ("bogus", "llm:nowhere", "none:design_point", "constant", 3):
+        with pytest.raises(ValueError):
+            law_from_spec(bad)  # type: ignore[arg-type]

@@ -13,6 +13,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numpy as np
+
 from . import aero
 from .units import STANDARD_GRAVITY_FT_S2
 
@@ -223,6 +225,69 @@ class Scenario:
     def replace(self, **changes: object) -> Scenario:
         """A copy with some fields changed (:func:`dataclasses.replace`)."""
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class ScenarioRanges:
+    """Ranges of the four off-design conditions, drawn uniformly and independently.
+
+    Each field is a ``(low, high)`` pair; ``low == high`` pins that condition. The
+    defaults are those of :class:`tether_env.env.TetherReelEnv`'s randomised id
+    (``TetherReelRandom-v0``), around the paper's design point (500 ft/s, 1 %, 2, 1x).
+    """
+
+    drop_speed_fps: tuple[float, float] = (400.0, 900.0)
+    """Drop speed [ft/s]."""
+    mass_ratio: tuple[float, float] = (0.005, 0.05)
+    """Follower weight over lead weight [-]."""
+    drag_ratio: tuple[float, float] = (1.25, 5.0)
+    """Follower C_D over lead C_D [-]."""
+    stiffness_factor: tuple[float, float] = (0.5, 2.0)
+    """Tether stiffness EA over the base scenario's [-]."""
+
+    def __post_init__(self) -> None:
+        limits = {
+            "drop_speed_fps": (0.0, 3000.0),
+            "mass_ratio": (1e-4, 1.0),
+            "drag_ratio": (1e-3, 100.0),
+            "stiffness_factor": (1e-3, 1e3),
+        }
+        for name, (lo, hi) in limits.items():
+            pair = getattr(self, name)
+            if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+                raise ValueError(f"ranges.{name} must be a (low, high) pair, got {pair!r}")
+            check_range(f"ranges.{name}[0]", pair[0], lo, hi)
+            check_range(f"ranges.{name}[1]", pair[1], pair[0], hi)
+
+    def sample(self, rng: np.random.Generator, base: Scenario | None = None) -> Scenario:
+        """A scenario with the four conditions drawn from ``rng``, the rest from ``base``."""
+        base = base if base is not None else Scenario()
+        draw = [float(rng.uniform(lo, hi)) for lo, hi in (
+            self.drop_speed_fps, self.mass_ratio, self.drag_ratio, self.stiffness_factor
+        )]
+        return base.replace(
+            drop_speed_fps=draw[0],
+            mass_ratio=draw[1],
+            drag_ratio=draw[2],
+            tether_stiffness_lbf=draw[3] * base.tether_stiffness_lbf,
+        )
+
+    def contains(self, scenario: Scenario, base: Scenario | None = None) -> bool:
+        """True if the scenario's four conditions lie in the ranges (stiffness relative to ``base``)."""
+        base = base if base is not None else Scenario()
+        values = (
+            scenario.drop_speed_fps,
+            scenario.mass_ratio,
+            scenario.drag_ratio,
+            scenario.tether_stiffness_lbf / base.tether_stiffness_lbf,
+        )
+        pairs = (self.drop_speed_fps, self.mass_ratio, self.drag_ratio, self.stiffness_factor)
+        return all(lo * (1 - 1e-12) <= v <= hi * (1 + 1e-12) for v, (lo, hi) in zip(values, pairs, strict=True))
+
+    def draw(self, n: int, seed: int, base: Scenario | None = None) -> list[Scenario]:
+        """``n`` scenarios from a generator seeded with ``seed`` (a fixed, reproducible set)."""
+        rng = np.random.default_rng(seed)
+        return [self.sample(rng, base) for _ in range(n)]
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,8 @@
 
 ``python -m tether_env.reproduce --out DIR --json PATH`` runs the nominal deployment, the
 LRM and the LLM with the paper's printed R1, R2, and the LLM with the model's own
-Nelder-Mead design (read from ``tether_env/data/llm_design.json``, written by
-``python -m tether_env.design --law llm --json tether_env/data/llm_design.json``; pass
+Nelder-Mead design (read from ``tether_env/data/designs/llm_design_point.json``, written by
+``python -m tether_env.design --law llm --at design_point --json ...``; pass
 ``--redesign`` to run the design again). It prints the table against the paper's, writes
 the figures as PNG files to DIR and the metrics as JSON to PATH.
 """
@@ -15,12 +15,12 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .design import load_design
 from .laws import LLM, LRM, NoBrake, ReelLaw
 from .params import Scenario
 from .simulate import DeploymentResult, metrics_json, simulate
@@ -55,9 +55,10 @@ CASE_STYLES: dict[str, dict[str, Any]] = {
 
 
 def stored_llm_design() -> LLM:
-    """The LLM designed by this model at the paper's scenario (``tether_env/data/llm_design.json``)."""
-    data = json.loads(resources.files("tether_env").joinpath("data/llm_design.json").read_text())
-    return LLM(r1=float(data["r1"]), r2=float(data["r2"]))
+    """The LLM designed by this model at the paper's scenario (``tether_env/data/designs/llm_design_point.json``)."""
+    law = load_design("llm", "design_point")
+    assert isinstance(law, LLM)
+    return law
 
 
 def payout_plateau_fps(result: DeploymentResult) -> float:

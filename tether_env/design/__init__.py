@@ -1,7 +1,19 @@
 """Design of a reel law's (R1, R2) by Nelder-Mead on the objective J, as the paper did.
 
-``python -m tether_env.design --law llm|lrm [--json PATH]`` starts from the paper's
-values, prints the design and saves it as JSON.
+``python -m tether_env.design --law llm|lrm|taper [--at NAME] [--json PATH]`` starts from
+the law's default values (the paper's for LLM and LRM), designs for the scenarios named
+by ``--at`` and saves the design as JSON. The names (:data:`DESIGN_POINTS`):
+
+- ``design_point``: the paper's scenario;
+- ``drop_speed_400``, ``drop_speed_650``, ``drop_speed_900``, ``drag_ratio_1.25``,
+  ``drag_ratio_5``, ``mass_ratio_0.005``, ``mass_ratio_0.03``: the points of the paper's
+  Figs. 11-18, one condition changed from the design point;
+- ``distribution``: the mean J over :data:`DISTRIBUTION_SIZE` scenarios drawn from the
+  randomised env's ranges (:class:`~tether_env.params.ScenarioRanges`) with seed
+  :data:`DISTRIBUTION_SEED`: the strongest fixed law over the whole distribution.
+
+The package's designs live in ``tether_env/data/designs/<law>_<name>.json`` and load
+with :func:`load_design`.
 """
 
 from __future__ import annotations
@@ -13,18 +25,65 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize
 
-from ..laws import ReelLaw, make_law
-from ..params import ObjectiveParams, Scenario
+from ..laws import LAWS, ReelLaw, make_law
+from ..params import ObjectiveParams, Scenario, ScenarioRanges
 from ..simulate import SimulationDivergedError, simulate
 
 DIVERGED_J = 1e6
 """Objective given to a design whose simulation diverges (Nelder-Mead steps away from it)."""
+
+DESIGN_POINTS: dict[str, dict[str, float]] = {
+    "design_point": {},
+    "drop_speed_400": {"drop_speed_fps": 400.0},
+    "drop_speed_650": {"drop_speed_fps": 650.0},
+    "drop_speed_900": {"drop_speed_fps": 900.0},
+    "drag_ratio_1.25": {"drag_ratio": 1.25},
+    "drag_ratio_5": {"drag_ratio": 5.0},
+    "mass_ratio_0.005": {"mass_ratio": 0.005},
+    "mass_ratio_0.03": {"mass_ratio": 0.03},
+}
+"""Single design scenarios by name: changes from the paper's scenario (Figs. 11-18)."""
+
+DISTRIBUTION_SIZE = 24
+"""Scenarios in the ``distribution`` design set."""
+DISTRIBUTION_SEED = 20_261_212
+"""Seed of the ``distribution`` design set (not the seed of any evaluation set)."""
+DESIGN_NAMES = (*DESIGN_POINTS, "distribution")
+DESIGNABLE_LAWS = ("llm", "lrm", "taper")
+
+
+def design_scenarios(name: str, base: Scenario | None = None) -> list[Scenario]:
+    """The scenarios a named design is made for (see the module docstring)."""
+    base = base if base is not None else Scenario()
+    if name == "distribution":
+        return ScenarioRanges().draw(DISTRIBUTION_SIZE, DISTRIBUTION_SEED, base)
+    if name not in DESIGN_POINTS:
+        raise ValueError(f"design name must be one of {list(DESIGN_NAMES)}, got {name!r}")
+    return [base.replace(**DESIGN_POINTS[name])]
+
+
+def load_design(law: str, name: str) -> ReelLaw:
+    """A saved design of the package: ``load_design("llm", "distribution")``.
+
+    Reads ``tether_env/data/designs/<law>_<name>.json`` (made by the command stored in it).
+    """
+    if law not in DESIGNABLE_LAWS:
+        raise ValueError(f"law must be one of {list(DESIGNABLE_LAWS)}, got {law!r}")
+    if name not in DESIGN_NAMES:
+        raise ValueError(f"design name must be one of {list(DESIGN_NAMES)}, got {name!r}")
+    path = resources.files("tether_env").joinpath(f"data/designs/{law}_{name}.json")
+    if not path.is_file():
+        raise ValueError(f"no saved design {law}_{name}; make it with: python -m tether_env.design "
+                         f"--law {law} --at {name} --json tether_env/data/designs/{law}_{name}.json")
+    data = json.loads(path.read_text())
+    return LAWS[law]().with_design_parameters(float(data["r1"]), float(data["r2"]))
 
 
 @dataclass
@@ -141,24 +200,51 @@ def design(
     )
 
 
+def law_from_spec(spec: str | ReelLaw) -> ReelLaw:
+    """A law from a specification.
+
+    A law object, ``"none"``, ``"llm"``, ``"lrm"``, ``"taper"`` (default parameters, the
+    paper's for LLM and LRM) or ``"LAW:NAME"`` for a saved design (``"llm:distribution"``,
+    see :func:`load_design`).
+    """
+    if isinstance(spec, ReelLaw):
+        return spec
+    if isinstance(spec, str) and ":" in spec:
+        law, name = spec.split(":", 1)
+        return load_design(law, name)
+    if isinstance(spec, str) and spec in LAWS and spec != "constant":
+        return make_law(spec)
+    raise ValueError(
+        f"law must be a ReelLaw, one of ['none', 'llm', 'lrm', 'taper'] or 'LAW:NAME' with LAW in "
+        f"{list(DESIGNABLE_LAWS)} and NAME in {list(DESIGN_NAMES)}, got {spec!r}"
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: design a law at the paper's scenario and save it as JSON."""
+    """Command line: design a law for named scenarios and save it as JSON."""
     parser = argparse.ArgumentParser(
         prog="python -m tether_env.design", description="Nelder-Mead design of a reel law's (R1, R2) on J."
     )
-    parser.add_argument("--law", choices=("llm", "lrm"), required=True, help="law to design, from the paper's R1, R2")
+    parser.add_argument("--law", choices=DESIGNABLE_LAWS, required=True,
+                        help="law to design, from its default R1, R2 (the paper's for llm and lrm)")
+    parser.add_argument("--at", choices=DESIGN_NAMES, default="design_point",
+                        help="scenarios to design for (see the module docstring)")
     parser.add_argument("--json", type=Path, default=None, help="where to save the design (default: design_<law>.json)")
     parser.add_argument("--max-evaluations", type=int, default=200, help="simulation budget of the simplex")
     parser.add_argument("--verbose", action="store_true", help="print every evaluation")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    result = design(args.law, max_evaluations=args.max_evaluations, verbose=args.verbose)
+    cases = design_scenarios(args.at)
+    result = design(args.law, scenarios=cases, max_evaluations=args.max_evaluations, verbose=args.verbose)
     out = result.to_json()
+    out["design"] = args.at
+    out["n_scenarios"] = len(cases)
     out["wall_time_s"] = round(time.perf_counter() - t0, 1)
     out["command"] = " ".join(["python -m tether_env.design", *(argv if argv is not None else sys.argv[1:])])
     print(f"{args.law.upper()} designed: R1 = {out['r1']:.6g}, R2 = {out['r2']:.6g}, "
           f"J = {out['objective_J']:.6g} (from {out['initial_J']:.6g}, {out['n_evaluations']} simulations)")
-    path = args.json or Path(f"design_{args.law}.json")
+    path = args.json or Path(f"design_{args.law}_{args.at}.json")
+    path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(out, indent=2) + "\n")
     print(f"saved {path}")
     return 0 if math.isfinite(out["objective_J"]) else 1
