@@ -3,13 +3,15 @@
 The physics reproduces the bead-chain model of "Improved Deployment Characteristics of a
 Tether-Connected Munition System" (lead and follower projectiles joined by a tether that
 unreels from a braked reel on the lead). :func:`simulate` runs one deployment with a reel
-law; :func:`design` finds a law's parameters by Nelder-Mead on the objective J.
+law; :func:`design` finds a law's parameters by Nelder-Mead on the objective J. Importing
+the package registers the Gymnasium environments ``TetherReel-v0`` and
+``TetherReelRandom-v0`` (:mod:`tether_env.env`).
 """
 
 from __future__ import annotations
 
-from .design import DesignResult, design
-from .laws import LLM, LRM, CommandedBrake, ConstantBrake, NoBrake, ReelLaw, make_law
+from .design import DesignResult, design, load_design
+from .laws import LLM, LRM, CommandedBrake, ConstantBrake, NoBrake, ReelLaw, TaperedRateLimit, make_law
 from .params import (
     Environment,
     FollowerParams,
@@ -17,13 +19,18 @@ from .params import (
     ObjectiveParams,
     ReelParams,
     Scenario,
+    ScenarioRanges,
     TetherParams,
 )
+from .registration import ENV_IDS, register_envs
 from .simulate import Deployment, DeploymentResult, SimulationDivergedError, simulate
 
 __version__ = "0.1.0"
 
+register_envs()
+
 __all__ = [
+    "ENV_IDS",
     "LLM",
     "LRM",
     "CommandedBrake",
@@ -39,9 +46,12 @@ __all__ = [
     "ReelLaw",
     "ReelParams",
     "Scenario",
+    "ScenarioRanges",
     "SimulationDivergedError",
+    "TaperedRateLimit",
     "TetherParams",
     "design",
+    "load_design",
     "make_law",
     "simulate",
 ]
