@@ -8,6 +8,7 @@ compare the env with :func:`tether_env.simulate` on the paper's numbers fly the 
 from __future__ import annotations
 
 import functools
+import dataclasses
 import math
 import pickle
 import re
@@ -807,3 +808,31 @@ def test_truncation_only_through_the_time_limit():
 def test_step_before_reset_raises_runtime_error():
     with pytest.raises(RuntimeError, match="reset"):
         TetherReelEnv(n_beads=10).step(act(0.0))
+
+
+def test_taper_mode_at_action_zero_flies_the_passive_taper_and_scales_its_deceleration():
+    law = tether_env.load_design("taper", "distribution")
+    env = gym.make("TetherReel-v0", n_beads=20, action="taper", passive_law="taper:distribution")
+    base = env.unwrapped
+    assert base.neutral_action.tolist() == [0.0]
+    assert base.command_from_action(np.array([0.0])) == pytest.approx(law.r1)
+    assert base.command_from_action(np.array([1.0])) == pytest.approx(4.0 * law.r1)
+    assert base.command_from_action(np.array([-7.0])) == pytest.approx(law.r1 / 4.0)  # clipped
+    env.reset(seed=0)
+    while True:
+        _, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        if terminated or truncated:
+            break
+    direct = tether_env.simulate(law, Scenario(n_beads=20)).metrics
+    for key, value in direct.items():
+        assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+    stronger = tether_env.simulate(dataclasses.replace(law, r1=2.0 * law.r1), Scenario(n_beads=20)).metrics
+    env.reset(seed=0)
+    half = math.log(2.0) / math.log(4.0)
+    while True:
+        _, _, terminated, truncated, info = env.step(np.array([half], dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert info["metrics"]["objective_J"] == pytest.approx(stronger["objective_J"], rel=1e-9)
+    with pytest.raises(ValueError, match="passive_law"):
+        gym.make("TetherReel-v0", n_beads=20, action="taper", passive_law="lrm")

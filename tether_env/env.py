@@ -5,8 +5,9 @@ A lead projectile and a follower fall from 25,000 ft, joined by a 1000 ft tether
 unreels from a braked reel on the lead (the paper's bead-chain model,
 :mod:`tether_env.physics`). At full length the line snatches. The agent is the reel
 brake: every control interval (0.1 s by default) it sets a brake force, or in the
-``"rate"`` mode the pay-out rate limit of a stiff clutch, and the physics runs at its own
-step inside one compiled call with the command held.
+``"rate"`` mode the pay-out rate limit of a stiff clutch, or in the ``"taper"`` mode the
+deceleration of a tapered rate limit, and the physics runs at its own step inside one
+compiled call with the command held.
 
 ``TetherReel-v0`` flies the paper's scenario (the design point); ``TetherReelRandom-v0``
 draws drop speed, mass ratio, drag ratio and tether stiffness at every reset from
@@ -20,6 +21,7 @@ place (:meth:`TetherReelEnv.command_from_action`) to ``u = (a + 1) / 2`` in [0, 
 |-----------|-------------------------------------------|--------------------------------|
 | `"brake"` | brake force ``u * force_max_lbf`` [lbf]   | 0 to 1000 lbf by default       |
 | `"rate"`  | pay-out rate limit ``u * rate_max_fps``   | 0 to 500 ft/s by default       |
+| `"taper"` | taper deceleration ``R1 * 4**a``          | R1 / 4 to 4 R1 [ft/s^2]        |
 
 ``force_max_lbf`` (1000 lbf) exceeds the largest force the paper's laws apply at the
 design point (LRM 421 lbf, LLM 173 lbf). In the ``"rate"`` mode a clutch with the LRM's
@@ -29,7 +31,13 @@ at every physics step. A NaN or infinite action raises ``ValueError``.
 A ``passive_law`` ("none", "llm", "lrm", "taper", "llm:NAME" for a saved design, or a
 :class:`~tether_env.laws.ReelLaw`) acts at every physics step beside the command; with
 ``a = -1`` (no command) the env flies that law exactly as :func:`tether_env.simulate` does.
-In the ``"rate"`` mode the command replaces the passive law's rate cap.
+In the ``"rate"`` mode the command replaces the passive law's rate cap. The ``"taper"``
+mode needs a tapered rate limit as the passive law (``"taper"`` or ``"taper:NAME"``): the
+action scales its deceleration R1 by ``4**a`` (:data:`TAPER_ACTION_RANGE`), so ``a = 0``
+flies the passive law exactly and a policy learns only how to adapt its braking
+strength; its cap R2 and final rate stay. The action that leaves the passive law as it
+is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brake"`` mode and 0 in the
+``"taper"`` mode (in the ``"rate"`` mode, +1 gives the highest limit).
 
 ## Observation Space
 ``Box(float32)``, each entry a physical quantity over a fixed scale, clipped to the
@@ -91,7 +99,7 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `n_beads`            | 100          | tether beads, integer in [2, 2000] (replaces the scenario's)        |
 | `force_max_lbf`      | 1000         | brake force of `a = 1` [lbf], in (0, 1e5]                           |
 | `rate_max_fps`       | 500          | rate limit of `a = 1` in the `"rate"` mode [ft/s], in (0, 5000]     |
-| `action`             | `"brake"`    | `"brake"` or `"rate"`                                               |
+| `action`             | `"brake"`    | `"brake"`, `"rate"` or `"taper"`                                    |
 | `passive_law`        | `"none"`     | law acting at every physics step (see Action Space)                |
 | `observation`        | `"sensor"`   | `"sensor"` or `"privileged"`                                        |
 | `objective`          | paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
@@ -115,7 +123,7 @@ from gymnasium import spaces
 
 from . import physics as dyn
 from .design import law_from_spec
-from .laws import CommandedBrake, ReelLaw
+from .laws import CommandedBrake, ReelLaw, TaperedRateLimit
 from .metrics import compute_metrics, objective_term
 from .params import ObjectiveParams, Scenario, ScenarioRanges, check_range
 from .simulate import Deployment, SimulationDivergedError, nominal_impact_ft
@@ -123,6 +131,11 @@ from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 
 DIVERGED_J = 1e6
 """Objective charged to a diverged episode (through ``reward_diverged``)."""
+
+ACTION_MODES = ("brake", "rate", "taper")
+"""The env's action modes (see the module docstring)."""
+TAPER_ACTION_RANGE = 4.0
+"""In the ``"taper"`` mode, action +-1 multiplies or divides the passive taper's deceleration by this [-]."""
 
 SENSOR_SCALES = {
     "payout": 1000.0,  # [ft]
@@ -178,8 +191,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"n_beads must be an integer in [2, 2000], got {n_beads!r}")
         check_range("force_max_lbf", force_max_lbf, 0.0, 1e5, low_open=True)
         check_range("rate_max_fps", rate_max_fps, 0.0, 5000.0, low_open=True)
-        if action not in ("brake", "rate"):
-            raise ValueError(f"action must be 'brake' or 'rate', got {action!r}")
+        if action not in ACTION_MODES:
+            raise ValueError(f"action must be one of {list(ACTION_MODES)}, got {action!r}")
         if observation not in ("sensor", "privileged"):
             raise ValueError(f"observation must be 'sensor' or 'privileged', got {observation!r}")
         if objective is not None and not isinstance(objective, ObjectiveParams):
@@ -192,6 +205,9 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"passive_law: {err}") from None
         if isinstance(self.passive_law, CommandedBrake):
             raise ValueError("passive_law must be a passive law, not a CommandedBrake")
+        if action == "taper" and not isinstance(self.passive_law, TaperedRateLimit):
+            raise ValueError(f"action='taper' needs a tapered rate limit as passive_law ('taper' or 'taper:NAME'), "
+                             f"got {passive_law!r}")
 
         self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
         self.randomize = randomize
@@ -278,7 +294,16 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         if not np.isfinite(a[0]):
             raise ValueError(f"action must be finite, got {a[0]!r}")
         u = 0.5 * (float(np.clip(a[0], -1.0, 1.0)) + 1.0)
+        if self.action_mode == "taper":
+            assert isinstance(self.passive_law, TaperedRateLimit)
+            return self.passive_law.r1 * TAPER_ACTION_RANGE ** float(np.clip(a[0], -1.0, 1.0))
         return u * (self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps)
+
+    @property
+    def neutral_action(self) -> np.ndarray:
+        """The action that commands nothing: -1 (no force), +1 (the highest rate limit) or 0 (the passive taper)."""
+        value = {"brake": -1.0, "rate": 1.0, "taper": 0.0}[self.action_mode]
+        return np.array([value], dtype=np.float32)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the command over one control interval (or to impact once the line is out)."""
@@ -290,8 +315,10 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         sim = self.sim
         if self.action_mode == "brake":
             sim.set_command(command)
-        else:
+        elif self.action_mode == "rate":
             sim.set_rate_limit(command)
+        else:
+            sim.set_taper_deceleration(command)
         diverged = False
         final: dict[str, float] | None = None
         try:

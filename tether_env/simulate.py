@@ -10,7 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import physics as dyn
-from .laws import B_COMMAND, B_RATE_CAP, CommandedBrake, ReelLaw, make_law
+from .laws import B_COMMAND, B_RATE_CAP, B_RATE_DECEL, CommandedBrake, ReelLaw, TaperedRateLimit, make_law
 from .metrics import compute_metrics
 from .params import ObjectiveParams, Scenario, check_range
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2, lbf_to_n
@@ -229,6 +229,13 @@ class Deployment:
             raise ValueError("set_rate_limit needs a CommandedBrake law with commanded_rate_limit=True")
         check_range("rate_fps", rate_fps, 0.0, 1e5)
         self.brake[B_RATE_CAP] = rate_fps * FOOT_M
+
+    def set_taper_deceleration(self, decel_fps2: float) -> None:
+        """Set the deceleration R1 of the tapered rate limit [ft/s^2] (a CommandedBrake on a taper)."""
+        if not isinstance(self.law, CommandedBrake) or not isinstance(self.law.passive, TaperedRateLimit):
+            raise ValueError("set_taper_deceleration needs a CommandedBrake on a TaperedRateLimit")
+        check_range("decel_fps2", decel_fps2, 0.0, 1e6, low_open=True)
+        self.brake[B_RATE_DECEL] = decel_fps2 * FOOT_M
 
     # -- stepping -------------------------------------------------------------------------
     def advance(self, duration_s: float, *, stop_at_lock: bool = False) -> int:
