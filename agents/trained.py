@@ -1,0 +1,116 @@
+"""Loading a trained Stable-Baselines3 model as a policy, with its normalisation statistics.
+
+A model ``DIR/NAME.zip`` may come with, next to it:
+
+- ``NAME.config.json`` (or ``config.json`` in ``DIR`` or its parent, the run folder of a
+  checkpoint): the training configuration, whose ``"algo"`` names the algorithm and
+  ``"env_kwargs"`` the env arguments it was trained with;
+- ``NAME.vecnormalize.pkl`` (``rl_model_vecnormalize_<steps>_steps.pkl`` for a checkpoint,
+  or ``vecnormalize.pkl`` in ``DIR``): SB3 ``VecNormalize`` statistics; observations are
+  normalised with them before ``predict``.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ALGORITHMS = ("ppo", "sac", "td3", "a2c", "tqc", "recurrentppo")
+"""Algorithms a trained model may come from (SB3 and sb3-contrib)."""
+
+
+def algorithm_class(algo: str) -> Any:
+    """The SB3 (or sb3-contrib) class of an algorithm name."""
+    algo = algo.lower()
+    if algo in ("ppo", "sac", "td3", "a2c"):
+        import stable_baselines3 as sb3
+
+        return getattr(sb3, algo.upper())
+    if algo in ("tqc", "recurrentppo"):
+        import sb3_contrib
+
+        return {"tqc": sb3_contrib.TQC, "recurrentppo": sb3_contrib.RecurrentPPO}[algo]
+    raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
+
+
+def _sibling(path: Path, suffix: str, fallback: str) -> Path | None:
+    candidates = [path.with_name(path.stem + suffix), path.with_name(fallback), path.parent.parent / fallback]
+    if path.stem.startswith("rl_model_") and suffix == ".vecnormalize.pkl":  # SB3's checkpoint naming
+        candidates.insert(0, path.with_name(path.stem.replace("rl_model_", "rl_model_vecnormalize_") + ".pkl"))
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+class TrainedPolicy:
+    """A trained model with SB3's ``predict``, normalising observations as in training."""
+
+    def __init__(self, model: Any, obs_rms: Any = None, clip_obs: float = 10.0, epsilon: float = 1e-8,
+                 name: str = "trained") -> None:
+        self.model = model
+        self.obs_rms = obs_rms
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+        self.name = name
+
+    def normalize(self, observation: np.ndarray) -> np.ndarray:
+        """The observation as the network saw it in training."""
+        if self.obs_rms is None:
+            return observation
+        scaled = (observation - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
+        return np.clip(scaled, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, Any]:
+        """SB3's ``predict`` on the normalised observation."""
+        action, state = self.model.predict(
+            self.normalize(np.asarray(observation, dtype=np.float32)),
+            state=state,
+            episode_start=episode_start,
+            deterministic=deterministic,
+        )
+        return action, state
+
+
+def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, dict[str, Any]]:
+    """A trained model as a policy, and the env arguments it was trained with.
+
+    The algorithm comes from the saved configuration; without one, each algorithm is tried.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no trained model at {path}")
+    config: dict[str, Any] = {}
+    config_path = _sibling(path, ".config.json", "config.json")
+    if config_path is not None:
+        config = json.loads(config_path.read_text())
+    names = [config["algo"]] if "algo" in config else list(ALGORITHMS)
+    model = None
+    errors = []
+    for algo in names:
+        try:
+            model = algorithm_class(algo).load(str(path), device=device)
+            break
+        except Exception as err:
+            errors.append(f"{algo}: {err}")
+    if model is None:
+        raise ValueError(f"could not load {path} with any of {names}: {'; '.join(errors)}")
+    obs_rms, clip_obs, epsilon = None, 10.0, 1e-8
+    stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl")
+    if stats_path is not None:
+        with stats_path.open("rb") as f:
+            stats = pickle.load(f)
+        if getattr(stats, "norm_obs", False):
+            obs_rms, clip_obs, epsilon = stats.obs_rms, stats.clip_obs, stats.epsilon
+    env_kwargs = dict(config.get("env_kwargs", {}))
+    return TrainedPolicy(model, obs_rms, clip_obs, epsilon, name=str(path)), env_kwargs
