@@ -87,5 +87,6 @@ def test_undeployed_steady_time_grows_with_the_line_left_on_the_reel():
     assert partial.metrics["deployed"] == 0.0
     left = 1000.0 - partial.payout_ft[-1]
     assert 0.0 < left < 1000.0
-    assert partial.metrics["t_steady_s"] == pytest.approx(partial.impact_time_s + left / q.undeployed_rate_fps, abs=0.01)
+    expected = partial.impact_time_s + left / q.undeployed_rate_fps
+    assert partial.metrics["t_steady_s"] == pytest.approx(expected, abs=0.01)
     assert partial.metrics["J_steady"] < shut["J_steady"]

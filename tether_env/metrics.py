@@ -18,8 +18,9 @@ Time to steady state ``t_ss``
     from the difference, and the slow deceleration of the tow is common to both. It is
     the snatch time if nothing exceeds the band after snatch. If the line never reaches
     full length, ``t_ss`` is the flight time plus the line left on the reel over
-    ``undeployed_rate_fps`` (50 ft/s): the term grows continuously with the line left. With the paper's table it gives 14.5 / 26.4 / 9.1 s
-    for nominal / LRM / designed LLM against the paper's 13.6 / 27.2 / 10.3 s.
+    ``undeployed_rate_fps`` (50 ft/s): the term grows continuously with the line left.
+    With the paper's table it gives 14.5 / 26.4 / 9.1 s for nominal / LRM / designed LLM
+    against the paper's 13.6 / 27.2 / 10.3 s.
 Deployment window
     From release to ``t_ss``. The paper's loads are loads at snatch; after it the tow
     tension keeps rising with dynamic pressure whatever the brake does, so the peak
