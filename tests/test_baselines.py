@@ -41,7 +41,7 @@ def test_predict_has_sb3_signature_single_and_batched():
         (LLMPolicy(), 600.0, 100.0, 0.2511 * (600.0 - 314.83) + 1.0),
         (LLMPolicy(), 200.0, 100.0, 1.0),
         (NoBrakePolicy(), 600.0, 100.0, 0.0),
-        (TaperPolicy(r1=60.0, r2=250.0), 990.0, 60.0, 1697.26 * (60.0 - np.sqrt(1200.0 + 25.0)) ** 2 + 1.0),
+        (TaperPolicy(r1=60.0, r2=250.0), 990.0, 60.0, 1697.26 * (60.0 - np.sqrt(1200.0 + 1.0)) ** 2 + 1.0),
     ],
 )
 def test_brake_mode_commands_the_law_force(policy, payout, rate, force):
@@ -55,7 +55,7 @@ def test_rate_mode_commands_the_rate_limit():
     assert LRMPolicy(env=env).predict(observation(300.0, 10.0))[0][0] == pytest.approx(2 * 42.62 / 500 - 1, rel=1e-6)
     taper = TaperPolicy(r1=60.0, r2=250.0, env=env)
     assert taper.predict(observation(100.0, 10.0))[0][0] == pytest.approx(2 * 250.0 / 500 - 1, rel=1e-6)
-    v_ref = np.sqrt(2 * 60.0 * 50.0 + 25.0)
+    v_ref = np.sqrt(2 * 60.0 * 50.0 + 1.0)
     assert taper.predict(observation(950.0, 10.0))[0][0] == pytest.approx(2 * v_ref / 500 - 1, rel=1e-5)
     assert NoBrakePolicy(env=env).predict(observation(100.0, 10.0))[0][0] == 1.0
     with pytest.raises(ValueError, match="rate"):

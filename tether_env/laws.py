@@ -170,8 +170,8 @@ class TaperedRateLimit(ReelLaw):
     """Design deceleration R1 of the taper [ft/s^2]."""
     r2: float = 250.0
     """Rate cap R2 [ft/s]."""
-    end_rate_fps: float = 5.0
-    """Rate v_end allowed at full length [ft/s]."""
+    end_rate_fps: float = 1.0
+    """Rate v_end allowed at full length [ft/s]: small, so the reel locks almost at rest."""
     clutch_gain: float = 1697.26
     """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
     name: ClassVar[str] = "taper"
