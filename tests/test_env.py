@@ -7,8 +7,8 @@ compare the env with :func:`tether_env.simulate` on the paper's numbers fly the 
 
 from __future__ import annotations
 
-import functools
 import dataclasses
+import functools
 import math
 import pickle
 import re

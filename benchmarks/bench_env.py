@@ -1,0 +1,121 @@
+"""Speed of the Gymnasium env: whole episodes and env steps per second.
+
+Run ``python benchmarks/bench_env.py [--json PATH] [--repeats R] [--steps N]``. It measures
+
+1. one whole episode of ``TetherReel-v0`` at 25, 50, 100 and 200 beads, in one process
+   pinned to one core, with the paper's LRM as the passive law and no command (the
+   episode ends at the reel's lock, then the rest of the flight is integrated in that
+   step): best of ``R`` episodes, the no-brake impact point (for the miss distance)
+   already cached, as it is when one scenario is flown again; and the same with that
+   cache cleared, as for every new scenario of ``TetherReelRandom-v0``;
+2. env steps per second at the default control interval (0.1 s) with random actions
+   (seeded) on ``TetherReelRandom-v0``, the way training meets it: one env on one core,
+   and a vector of two (Gymnasium's ``AsyncVectorEnv``, one process per env) on two cores.
+
+Targets (issue 3): one whole episode under 1 s at 100 beads and under 0.1 s at 25 beads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import tether_env  # noqa: F401  (registers the envs)
+from tether_env.simulate import nominal_impact_ft
+
+BEADS = (25, 50, 100, 200)
+
+
+def pin(cores: set[int]) -> None:
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, cores)
+
+
+def episode_wall_s(n_beads: int, repeats: int, cached: bool) -> tuple[float, int]:
+    env = gym.make("TetherReel-v0", n_beads=n_beads, passive_law="lrm")
+    action = np.array([-1.0], dtype=np.float32)
+    best, steps = float("inf"), 0
+    for i in range(repeats + 1):
+        if not cached:
+            nominal_impact_ft.cache_clear()
+        t0 = time.perf_counter()
+        env.reset(seed=i)
+        n = 0
+        while True:
+            _, _, terminated, truncated, _ = env.step(action)
+            n += 1
+            if terminated or truncated:
+                break
+        wall = time.perf_counter() - t0
+        if i > 0:  # the first episode compiles or loads the compiled code
+            best, steps = min(best, wall), n
+    env.close()
+    return best, steps
+
+
+def steps_per_second(n_envs: int, n_steps: int) -> float:
+    if n_envs == 1:
+        env = gym.make("TetherReelRandom-v0")
+        env.action_space.seed(0)
+        env.reset(seed=0)
+        for _ in range(20):  # warm up
+            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            if term or trunc:
+                env.reset()
+        t0 = time.perf_counter()
+        for _ in range(n_steps):
+            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            if term or trunc:
+                env.reset()
+        wall = time.perf_counter() - t0
+        env.close()
+        return n_steps / wall
+    venv = gym.make_vec("TetherReelRandom-v0", num_envs=n_envs, vectorization_mode="async")
+    venv.action_space.seed(0)
+    venv.reset(seed=0)
+    for _ in range(20):
+        venv.step(venv.action_space.sample())
+    t0 = time.perf_counter()
+    for _ in range(n_steps // n_envs):
+        venv.step(venv.action_space.sample())
+    wall = time.perf_counter() - t0
+    venv.close()
+    return (n_steps // n_envs) * n_envs / wall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
+    parser.add_argument("--repeats", type=int, default=5, help="episodes per bead count (best is reported)")
+    parser.add_argument("--steps", type=int, default=3000, help="env steps per steps-per-second measurement")
+    args = parser.parse_args()
+    allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [0]
+    pin({allowed[-1]})
+    out: dict[str, object] = {"machine": platform.processor() or platform.machine(), "cores": len(allowed)}
+    print(f"{'beads':>6} {'steps':>6} {'episode [s]':>12} {'new scenario [s]':>17}")
+    episodes = {}
+    for n in BEADS:
+        wall, steps = episode_wall_s(n, args.repeats, cached=True)
+        fresh, _ = episode_wall_s(n, max(1, args.repeats // 2), cached=False)
+        episodes[n] = {"steps": steps, "episode_s": wall, "episode_new_scenario_s": fresh}
+        print(f"{n:>6} {steps:>6} {wall:>12.3f} {fresh:>17.3f}")
+    out["episodes"] = episodes
+    one = steps_per_second(1, args.steps)
+    print(f"TetherReelRandom-v0, random actions, 100 beads: {one:.0f} steps/s (one env, one core)")
+    pin(set(allowed))
+    two = steps_per_second(2, args.steps) if len(allowed) >= 2 else float("nan")
+    print(f"TetherReelRandom-v0, random actions, 100 beads: {two:.0f} steps/s (AsyncVectorEnv of two)")
+    out["steps_per_s"] = {"one_env": one, "async_vector_of_two": two}
+    if args.json is not None:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
