@@ -1,0 +1,145 @@
+"""SB3 callbacks of training: J of finished episodes, and evaluation beside the fixed laws."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from tether_env.env import DIVERGED_J
+from tether_env.params import Scenario
+
+from .evaluate import evaluate, run_episode, summarize
+from .trained import TrainedPolicy
+
+LOGGED_METRICS = ("objective_J", "J_accel", "J_steady", "J_load", "J_miss", "max_tension_lbf",
+                  "max_follower_accel_g", "t_steady_s", "miss_distance_ft")
+"""Metrics logged to TensorBoard."""
+
+
+def episode_objectives(episodes: Sequence[dict[str, Any]]) -> list[float]:
+    """J of each episode, :data:`~tether_env.env.DIVERGED_J` for a diverged one."""
+    return [e["metrics"]["objective_J"] if e["metrics"] is not None else DIVERGED_J for e in episodes]
+
+
+class EpisodeObjectiveLogger(BaseCallback):
+    """Logs J, log10 J and each objective term of the training episodes that finish."""
+
+    def _on_step(self) -> bool:
+        for info in self.locals.get("infos", []):
+            metrics = info.get("metrics")
+            if metrics is not None:
+                self.logger.record_mean("episode/log10_J", math.log10(max(metrics["objective_J"], 1e-300)))
+                for key in LOGGED_METRICS:
+                    self.logger.record_mean(f"episode/{key}", metrics[key])
+            if "diverged" in info and (metrics is not None or info["diverged"]):
+                self.logger.record_mean("episode/diverged", float(info["diverged"]))
+        return True
+
+
+class ObjectiveEvaluation(BaseCallback):
+    """Every ``eval_freq`` steps: fly a fixed, seeded set of scenarios and keep the best model.
+
+    Logs the mean and median J and the mean of each metric (``eval/``), the baselines'
+    mean J on the same scenarios and the agent's win rate against each, writes
+    ``evaluations.json`` in the run folder and saves ``best_model.zip`` (by mean J, a
+    diverged episode counting :data:`~tether_env.env.DIVERGED_J`) with its statistics.
+
+    Parameters
+    ----------
+    env_id, env_kwargs
+        The env the agent trains on (without reward transform).
+    run_dir : Path
+        The run folder.
+    eval_freq : int
+        Steps between evaluations (<= 0: never).
+    n_scenarios : int
+        Size of the evaluation set (1 for a fixed-scenario env).
+    seed : int
+        Scenario ``i`` is drawn with ``seed + i``.
+    baselines : sequence of str
+        Fixed laws (specifications of :mod:`agents.evaluate`) flown as passive laws beside the agent.
+    save_best : callable
+        ``save_best(model, path)`` saves a model with its statistics.
+    """
+
+    def __init__(
+        self,
+        env_id: str,
+        env_kwargs: dict[str, Any],
+        run_dir: Path,
+        *,
+        eval_freq: int,
+        n_scenarios: int,
+        seed: int,
+        baselines: Sequence[str],
+        save_best: Callable[[Any, Path], None],
+    ) -> None:
+        super().__init__()
+        self.env_id, self.env_kwargs, self.run_dir = env_id, dict(env_kwargs), run_dir
+        self.eval_freq, self.seed, self.save_best = eval_freq, seed, save_best
+        self.env = gym.make(env_id, **self.env_kwargs)
+        base = self.env.unwrapped
+        if base.randomize:  # type: ignore[attr-defined]
+            self.scenarios: list[Scenario] = [
+                base.ranges.sample(np.random.default_rng(seed + i), base.base_scenario)  # type: ignore[attr-defined]
+                for i in range(n_scenarios)
+            ]
+        else:
+            self.scenarios = [base.base_scenario]  # type: ignore[attr-defined]
+        self.baseline_specs = tuple(baselines)
+        self.baselines: dict[str, dict[str, Any]] = {}
+        self.best = math.inf
+        self.history: list[dict[str, Any]] = []
+        self.last_eval = 0
+
+    def _fly_baselines(self) -> None:
+        kwargs = {k: v for k, v in self.env_kwargs.items() if k not in ("passive_law", "action")}
+        for spec in self.baseline_specs:
+            out = evaluate(spec, self.env_id, env_kwargs=kwargs, passive=True, scenarios=self.scenarios, seed=self.seed)
+            self.baselines[spec] = {"summary": out["summary"], "objective_J": episode_objectives(out["episodes"])}
+
+    def evaluate_model(self) -> tuple[dict[str, Any], list[float]]:
+        """The current model (deterministic) on the evaluation set: summary and each episode's J."""
+        venv = self.model.get_vec_normalize_env()
+        obs_rms = venv.obs_rms if venv is not None and venv.norm_obs else None
+        policy = TrainedPolicy(self.model, obs_rms, venv.clip_obs if venv is not None else 10.0)
+        episodes = [run_episode(self.env, policy, seed=self.seed + i, scenario=s) for i, s in enumerate(self.scenarios)]
+        return summarize(episodes), episode_objectives(episodes)
+
+    def _on_step(self) -> bool:
+        if self.eval_freq <= 0 or self.num_timesteps - self.last_eval < self.eval_freq:
+            return True
+        self.last_eval = self.num_timesteps
+        if not self.baselines:
+            self._fly_baselines()
+        summary, js = self.evaluate_model()
+        mean_j = float(np.mean(js))
+        self.logger.record("eval/objective_J_mean", mean_j)
+        self.logger.record("eval/objective_J_median", float(np.median(js)))
+        for key in LOGGED_METRICS[1:]:
+            if key in summary:
+                self.logger.record(f"eval/{key}_mean", summary[key]["mean"])
+        wins = {}
+        for spec, base in self.baselines.items():
+            name = spec.replace(":", "_")
+            self.logger.record(f"eval/baseline_{name}_J_mean", float(np.mean(base["objective_J"])))
+            wins[spec] = float(np.mean([a < b for a, b in zip(js, base["objective_J"], strict=True)]))
+            self.logger.record(f"eval/win_rate_vs_{name}", wins[spec])
+        self.history.append({"timesteps": self.num_timesteps, "objective_J_mean": mean_j, "objective_J": js,
+                             "win_rate": wins, "summary": summary})
+        record = {"baselines": self.baselines, "evaluations": self.history}
+        (self.run_dir / "evaluations.json").write_text(json.dumps(record, indent=1) + "\n")
+        if mean_j < self.best:
+            self.best = mean_j
+            self.save_best(self.model, self.run_dir / "best_model.zip")
+        baseline_text = ", ".join(f"{s} {np.mean(b['objective_J']):.4g}" for s, b in self.baselines.items())
+        print(f"eval at {self.num_timesteps} steps: mean J {mean_j:.4g} (best {self.best:.4g}); {baseline_text}",
+              flush=True)
+        return True

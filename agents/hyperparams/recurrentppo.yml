@@ -1,0 +1,22 @@
+# RecurrentPPO (sb3-contrib), keyed by env id: an LSTM can identify the follower's mass and drag.
+TetherReelRandom-v0: &random
+  n_timesteps: 200000
+  policy: MlpLstmPolicy
+  n_envs: 2
+  normalize: true
+  env_wrapper: log_objective
+  env_kwargs: {n_beads: 25, action: taper, passive_law: "taper:distribution"}
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.999
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [64], lstm_hidden_size: 64, log_std_init: -1.5}
+TetherReel-v0:               # the design point only, from the taper designed there
+  <<: *random
+  n_timesteps: 50000
+  env_kwargs: {n_beads: 25, action: taper, passive_law: "taper:design_point"}
+default:
+  <<: *random

@@ -1,0 +1,22 @@
+# TQC (off-policy), keyed by env id.
+TetherReelRandom-v0: &random
+  n_timesteps: 100000
+  policy: MlpPolicy
+  n_envs: 1
+  normalize: true
+  env_wrapper: log_objective
+  env_kwargs: {n_beads: 25, action: taper, passive_law: "taper:distribution"}
+  learning_rate: 3.0e-4
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 1000
+  gamma: 0.999
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs: {net_arch: [64, 64]}
+TetherReel-v0:               # the design point only, from the taper designed there
+  <<: *random
+  n_timesteps: 30000
+  env_kwargs: {n_beads: 25, action: taper, passive_law: "taper:design_point"}
+default:
+  <<: *random

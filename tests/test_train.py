@@ -1,0 +1,151 @@
+"""train.py: smoke tests per algorithm (a few hundred steps in a subprocess), resume, and the reward transform."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import tether_env
+from tether_env.wrappers import LogObjectiveReward
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+ROOT = Path(__file__).resolve().parent.parent
+SMALL_ENV = ["--env", "TetherReel-v0", "--env-kwargs", "n_beads:10"]  # over the YAML's env_kwargs
+SMALL_KWARGS = {"n_beads": 10, "action": "taper", "passive_law": "taper:design_point"}
+TINY = {
+    "ppo": ["n_steps:64", "batch_size:32", "n_epochs:2"],
+    "a2c": ["n_steps:16"],
+    "recurrentppo": ["n_steps:64", "batch_size:32", "n_epochs:2"],
+    "sac": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
+    "td3": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
+    "tqc": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
+}
+
+
+def train(args, **kwargs):
+    cmd = [sys.executable, str(ROOT / "train.py"), "--no-progress-bar", *args]
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600, **kwargs)
+
+
+def run_folder(log: Path, algo: str) -> Path:
+    (run,) = (log / algo).iterdir()
+    return run
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", sorted(TINY))
+def test_smoke_each_algorithm_trains_saves_and_loads(algo, tmp_path):
+    """Smoke test: a few hundred steps, then the saved model flies an episode through agents.evaluate."""
+    out = train(["--algo", algo, "-n", "192", *SMALL_ENV, "--hyperparams", *TINY[algo],
+                 "--eval-freq", "128", "--eval-episodes", "1", "-f", str(tmp_path)])
+    assert out.returncode == 0, out.stderr[-3000:]
+    run = run_folder(tmp_path, algo)
+    assert run.name == "TetherReel-v0_1"
+    config = json.loads((run / "config.json").read_text())
+    assert config["algo"] == algo and config["trained_timesteps"] >= 192 and config["finished"]
+    assert config["env_kwargs"] == SMALL_KWARGS
+    assert config["git_revision"]
+    for name in ("final_model.zip", "final_model.vecnormalize.pkl", "best_model.zip", "evaluations.json"):
+        assert (run / name).is_file(), name
+    evaluations = json.loads((run / "evaluations.json").read_text())
+    assert set(evaluations["baselines"]) == {"llm:distribution", "lrm:distribution", "taper:distribution"}
+    from agents.evaluate import evaluate
+
+    result = evaluate(str(run / "final_model.zip"), "TetherReel-v0", episodes=1)
+    assert result["env_kwargs"] == SMALL_KWARGS  # the saved env arguments
+    assert math.isfinite(result["summary"]["objective_J"]["mean"])
+
+
+@pytest.mark.slow
+def test_interrupted_run_keeps_a_checkpoint_and_resumes_to_the_requested_steps(tmp_path):
+    args = ["--algo", "ppo", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "0", "--save-freq", "64",
+            "-f", str(tmp_path)]
+    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--no-progress-bar", "-n", "100000", *args],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    checkpoints = tmp_path / "ppo" / "TetherReel-v0_1" / "checkpoints"
+    while time.time() < deadline and len(list(checkpoints.glob("rl_model_*_steps.zip"))) < 2:
+        time.sleep(0.5)
+    os.kill(proc.pid, signal.SIGINT)  # Ctrl-C
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-3000:]
+    run = tmp_path / "ppo" / "TetherReel-v0_1"
+    config = json.loads((run / "config.json").read_text())
+    assert not config["finished"]
+    stopped = config["trained_timesteps"]
+    assert 0 < stopped < 100_000
+    last = checkpoints / f"rl_model_{stopped}_steps.zip"
+    stats = checkpoints / f"rl_model_vecnormalize_{stopped}_steps.pkl"
+    assert last.is_file() and stats.is_file()
+
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    def load_stats(path):
+        venv = DummyVecEnv([lambda: gym.make("TetherReel-v0", **SMALL_KWARGS)])
+        return VecNormalize.load(str(path), venv)
+
+    before = load_stats(stats)
+    target = stopped + 256
+    out = train(["--algo", "ppo", "-n", str(target), "--resume", str(last), "--eval-freq", "0", "-f", str(tmp_path)])
+    assert out.returncode == 0, out.stderr[-3000:]
+    config = json.loads((run / "config.json").read_text())
+    assert config["finished"] and config["trained_timesteps"] >= target
+    assert config["resumed_from"] == str(last)
+    after = load_stats(run / "final_model.vecnormalize.pkl")
+    # the statistics went on from the checkpoint's, not from scratch
+    assert after.obs_rms.count > before.obs_rms.count + 200
+    assert np.all(np.isfinite(after.obs_rms.mean))
+    assert not (tmp_path / "ppo" / "TetherReel-v0_2").exists()  # resumed in place
+
+
+def test_the_log_objective_reward_returns_log_j0_minus_log_j():
+    env = LogObjectiveReward(gym.make("TetherReel-v0", n_beads=10, passive_law="lrm"))
+    env.reset(seed=0)
+    total, objective_total = 0.0, 0.0
+    while True:
+        _, reward, terminated, truncated, info = env.step(np.array([-1.0], dtype=np.float32))
+        total += reward
+        objective_total += info["reward_objective"]
+        if terminated or truncated:
+            break
+    j = info["metrics"]["objective_J"]
+    j0 = env.unwrapped.initial_objective
+    assert total == pytest.approx(math.log(j0) - math.log(j), rel=1e-9)
+    assert objective_total == pytest.approx(j0 - j, rel=1e-9)
+    with pytest.raises(ValueError, match="scale"):
+        LogObjectiveReward(gym.make("TetherReel-v0", n_beads=10), scale=0.0)
+
+
+def test_hyperparameters_exist_for_every_algorithm_and_env():
+    from agents.train import HYPERPARAMS_DIR, load_hyperparams
+    from agents.trained import ALGORITHMS
+
+    for algo in ALGORITHMS:
+        assert (HYPERPARAMS_DIR / f"{algo}.yml").is_file()
+        for env_id in tether_env.ENV_IDS:
+            params = load_hyperparams(algo, env_id, {})
+            assert params["n_timesteps"] > 0 and "policy" in params
+
+
+def test_command_line_flags_have_help_and_bad_values_are_refused():
+    from agents.train import build_parser, parse_pairs
+
+    parser = build_parser()
+    for action in parser._actions:
+        assert action.help, action.dest
+    assert parse_pairs(["n_steps:64", "policy_kwargs:{net_arch: [8]}"], "--hyperparams") == {
+        "n_steps": 64, "policy_kwargs": {"net_arch": [8]}}
+    with pytest.raises(ValueError, match="key:value"):
+        parse_pairs(["n_steps"], "--hyperparams")
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--algo", "dqn"])
