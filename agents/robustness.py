@@ -1,0 +1,601 @@
+"""Robustness of policies off design: one-axis sweeps and the held-out test set.
+
+``python -m agents.robustness --policies none,llm,lrm,PATH.zip,... --out DIR [--points N]
+[--held-out N] [--n-beads B] [--jobs J]``
+
+Each entry of ``--policies`` is a specification as in :mod:`agents.evaluate` (``none``,
+``llm``, ``lrm``, ``taper``, ``LAW:NAME`` for a saved design, or a trained model ``.zip``),
+optionally labelled ``LABEL=SPEC`` (``ppo=models/ppo.zip``); the label defaults to the
+specification. A fixed law is flown as the env's passive law (``passive=True``: the law at
+the physics rate, exactly as :func:`tether_env.simulate` flies it, the strongest way to fly
+it); a trained model is flown as a policy.
+
+Every policy flies the same scenarios:
+
+(a) each condition alone around the paper's design point (500 ft/s, mass ratio 0.01, drag
+    ratio 2, EA 62,500 lbf), as in the paper's Figs. 11-22, past the training ranges:
+    drop speed 300-1000 ft/s (linear), mass ratio 0.0025-0.08 (log-spaced), drag ratio 1-6
+    (linear) and stiffness 0.25-4 times 62,500 lbf (log-spaced), ``--points`` values each;
+(b) the first ``--held-out`` scenarios of the held-out test set (:mod:`agents.test_set`).
+
+Episodes run through :func:`agents.evaluate.evaluate` with pinned scenarios, in a process
+pool of ``--jobs`` workers over (policy, chunk of scenarios) tasks (in this process with
+``--jobs 1``); the results keep a fixed order whatever the scheduling.
+
+DIR receives:
+
+- ``axes.csv``: one row per policy, axis and value;
+- ``held_out.csv``: one row per policy and held-out scenario;
+- ``axis_<axis>.png`` (``<axis>``: ``drop_speed_fps``, ``mass_ratio``, ``drag_ratio``,
+  ``stiffness_factor``): peak load, peak follower acceleration, time to steady state and J
+  against the axis value, the training range shaded and the design point dashed;
+- ``held_out_J.png``: each policy's sorted J over the held-out set (a performance profile);
+- ``summary.md`` and ``summary.json``: per policy on the held-out set, the mean, median,
+  90th percentile and worst J; mean and 90th percentile of peak load, peak follower
+  acceleration, time to steady state and miss distance; diverged episodes; and the win rate
+  against each fixed-law policy (the fraction of scenarios with a lower J).
+
+An episode without metrics (diverged, or truncated before impact) counts as
+J = :data:`tether_env.env.DIVERGED_J` (1e6) in the J statistics, win rates and ``objective_J``
+columns, its other metric cells are empty, and it is counted; the other statistics are over
+the finished episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import multiprocessing
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import FuncFormatter, NullFormatter
+from matplotlib.transforms import blended_transform_factory
+
+import tether_env  # noqa: F401  (registers the envs, in every worker too)
+from tether_env.env import DIVERGED_J
+from tether_env.params import Scenario, ScenarioRanges
+
+from .evaluate import SUMMARY_KEYS, evaluate
+from .test_set import HELD_OUT_SIZE, load_test_set
+
+METRICS = SUMMARY_KEYS
+"""Metrics written for every episode (the simulator's keys), followed in the CSVs by ``diverged``."""
+CONDITIONS = ("drop_speed_fps", "mass_ratio", "drag_ratio", "tether_stiffness_lbf")
+"""The four conditions of a scenario, as written in the CSVs."""
+PROFILE_METRICS = ("max_tension_lbf", "max_follower_accel_g", "t_steady_s", "miss_distance_ft")
+"""Metrics summarised by their mean and 90th percentile in the summary."""
+DESIGN_POINT = Scenario()
+"""The paper's design point: 500 ft/s, mass ratio 0.01, drag ratio 2, EA 62,500 lbf."""
+CHUNK_SIZE = 20
+"""Most scenarios in one worker task."""
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One condition swept alone around the design point."""
+
+    name: str
+    """Short name, used in ``axes.csv`` and the figure's file name."""
+    label: str
+    """Axis label of the figures."""
+    low: float
+    """First value of the sweep."""
+    high: float
+    """Last value of the sweep."""
+    log: bool
+    """Log-spaced values (and a log x axis)."""
+    training: tuple[float, float]
+    """The training range of the condition (:class:`~tether_env.params.ScenarioRanges`)."""
+    design: float
+    """The design point's value."""
+
+    def values(self, points: int) -> list[float]:
+        """``points`` values from :attr:`low` to :attr:`high`, linear or log-spaced."""
+        grid = np.geomspace(self.low, self.high, points) if self.log else np.linspace(self.low, self.high, points)
+        return [float(v) for v in grid]
+
+    def scenario(self, value: float, base: Scenario = DESIGN_POINT) -> Scenario:
+        """The design point with this axis's condition set to ``value``."""
+        if self.name == "stiffness_factor":
+            return base.replace(tether_stiffness_lbf=value * base.tether_stiffness_lbf)
+        return base.replace(**{self.name: value})
+
+
+_RANGES = ScenarioRanges()
+AXES = (
+    Axis("drop_speed_fps", "drop speed [ft/s]", 300.0, 1000.0, False, _RANGES.drop_speed_fps,
+         DESIGN_POINT.drop_speed_fps),
+    Axis("mass_ratio", "mass ratio [-]", 0.0025, 0.08, True, _RANGES.mass_ratio, DESIGN_POINT.mass_ratio),
+    Axis("drag_ratio", "drag coefficient ratio [-]", 1.0, 6.0, False, _RANGES.drag_ratio, DESIGN_POINT.drag_ratio),
+    Axis("stiffness_factor", "tether stiffness EA / 62,500 lbf [-]", 0.25, 4.0, True, _RANGES.stiffness_factor,
+         1.0),
+)
+"""The four sweeps of part (a), as in the paper's Figs. 11-22 and past the training ranges."""
+
+
+@dataclass(frozen=True)
+class PolicyEntry:
+    """A policy of the comparison."""
+
+    label: str
+    """Name in the tables and legends."""
+    spec: str
+    """Specification for :func:`agents.evaluate.evaluate`."""
+
+    @property
+    def trained(self) -> bool:
+        """True for a trained model (a ``.zip``), flown as a policy."""
+        return self.spec.endswith(".zip")
+
+    @property
+    def passive(self) -> bool:
+        """True for a fixed law, flown as the env's passive law."""
+        return not self.trained
+
+
+def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
+    """Policies from a comma-separated list of ``SPEC`` or ``LABEL=SPEC`` entries.
+
+    Parameters
+    ----------
+    text : str or sequence of str
+        ``"none,llm:design_point,ppo=models/ppo.zip"`` or the entries as a list.
+
+    Returns
+    -------
+    list of PolicyEntry
+        In the given order; labels must be unique.
+    """
+    items = text.split(",") if isinstance(text, str) else list(text)
+    out: list[PolicyEntry] = []
+    for item in (i.strip() for i in items):
+        if not item:
+            continue
+        label, spec = item.split("=", 1) if "=" in item else (item, item)
+        label, spec = label.strip(), spec.strip()
+        if not label or not spec:
+            raise ValueError(f"policy entry must be SPEC or LABEL=SPEC, got {item!r}")
+        out.append(PolicyEntry(label, spec))
+    if not out:
+        raise ValueError("no policies given")
+    labels = [p.label for p in out]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"policy labels must be unique, got {labels}")
+    return out
+
+
+def run_chunk(spec: str, passive: bool, scenarios: Sequence[Scenario], n_beads: int,
+              env_id: str = "TetherReel-v0") -> list[dict[str, Any]]:
+    """Fly one policy over some scenarios (a worker task).
+
+    Parameters
+    ----------
+    spec : str
+        Policy specification (:mod:`agents.evaluate`).
+    passive : bool
+        Fly a fixed law as the env's passive law.
+    scenarios : sequence of Scenario
+        The scenarios, one episode each.
+    n_beads : int
+        Tether beads of the env.
+    env_id : str
+        Registered env id.
+
+    Returns
+    -------
+    list of dict
+        :func:`agents.evaluate.run_episode`'s records, in the scenarios' order.
+    """
+    out = evaluate(spec, env_id, scenarios=list(scenarios), env_kwargs={"n_beads": n_beads}, passive=passive)
+    episodes: list[dict[str, Any]] = out["episodes"]
+    return episodes
+
+
+def fly_all(
+    policies: Sequence[PolicyEntry],
+    scenarios: Sequence[Scenario],
+    *,
+    n_beads: int = 100,
+    jobs: int = 2,
+    env_id: str = "TetherReel-v0",
+    chunk_size: int = CHUNK_SIZE,
+) -> list[list[dict[str, Any]]]:
+    """Every policy over the same scenarios, in a process pool.
+
+    Parameters
+    ----------
+    policies : sequence of PolicyEntry
+        The policies.
+    scenarios : sequence of Scenario
+        The scenarios every policy flies.
+    n_beads : int
+        Tether beads of the env.
+    jobs : int
+        Worker processes (``ProcessPoolExecutor`` with the ``spawn`` context); 1 runs here.
+    env_id : str
+        Registered env id.
+    chunk_size : int
+        Most scenarios in one task.
+
+    Returns
+    -------
+    list of list of dict
+        ``out[p][i]``: policy ``p``'s episode on scenario ``i``.
+    """
+    cases = list(scenarios)
+    chunk = max(1, min(chunk_size, math.ceil(len(cases) * len(policies) / max(1, 4 * jobs))))
+    tasks = [(p, start) for p in range(len(policies)) for start in range(0, len(cases), chunk)]
+
+    def args(task: tuple[int, int]) -> tuple[str, bool, list[Scenario], int, str]:
+        policy = policies[task[0]]
+        return policy.spec, policy.passive, cases[task[1]:task[1] + chunk], n_beads, env_id
+
+    if jobs <= 1:
+        results = [run_chunk(*args(task)) for task in tasks]
+    else:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(run_chunk, *args(task)) for task in tasks]
+            results = [f.result() for f in futures]
+    out: list[list[dict[str, Any]]] = [[] for _ in policies]
+    for (p, _), episodes in zip(tasks, results, strict=True):
+        out[p].extend(episodes)
+    return out
+
+
+def episode_J(episode: dict[str, Any]) -> float:
+    """An episode's J, :data:`~tether_env.env.DIVERGED_J` if it has no metrics."""
+    metrics = episode["metrics"]
+    return float(metrics["objective_J"]) if metrics is not None else DIVERGED_J
+
+
+def episode_row(episode: dict[str, Any]) -> dict[str, Any]:
+    """The metric cells of an episode (J = 1e6 and empty cells without metrics), and ``diverged``."""
+    metrics = episode["metrics"]
+    row: dict[str, Any] = {}
+    for key in METRICS:
+        if metrics is not None:
+            row[key] = float(metrics[key])
+        else:
+            row[key] = DIVERGED_J if key == "objective_J" else None
+    row["diverged"] = int(bool(episode["diverged"]) or metrics is None)
+    return row
+
+
+def write_csv(path: Path, rows: Sequence[dict[str, Any]], fields: Sequence[str]) -> None:
+    """Rows as CSV, floats at full precision, ``None`` as an empty cell."""
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(fields))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row.get(k) is None else repr(row[k]) if isinstance(row[k], float) else row[k])
+                             for k in fields})
+
+
+def _stats(values: Sequence[float], keys: Sequence[str]) -> dict[str, float | None]:
+    arr = np.asarray(values, dtype=float)
+    if arr.size == 0:
+        return dict.fromkeys(keys)
+    funcs: dict[str, Callable[[np.ndarray], float]] = {
+        "mean": lambda a: float(a.mean()),
+        "median": lambda a: float(np.median(a)),
+        "p90": lambda a: float(np.percentile(a, 90)),
+        "worst": lambda a: float(a.max()),
+    }
+    return {k: funcs[k](arr) for k in keys}
+
+
+def summarize_held_out(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[dict[str, Any]]]) -> dict[str, Any]:
+    """Per policy statistics on the held-out set (see the module docstring).
+
+    Parameters
+    ----------
+    policies : sequence of PolicyEntry
+        The policies.
+    episodes : sequence of sequence of dict
+        ``episodes[p][i]``: policy ``p`` on held-out scenario ``i``.
+
+    Returns
+    -------
+    dict
+        ``{label: {"spec", "mode", "episodes", "diverged", "J": {mean, median, p90, worst},
+        METRIC: {mean, p90}, "win_rate": {fixed-law label: fraction}}}``.
+    """
+    js = [np.array([episode_J(e) for e in eps]) for eps in episodes]
+    fixed = [i for i, p in enumerate(policies) if p.passive]
+    out: dict[str, Any] = {}
+    for p, (policy, eps) in enumerate(zip(policies, episodes, strict=True)):
+        finished = [e["metrics"] for e in eps if e["metrics"] is not None]
+        entry: dict[str, Any] = {
+            "spec": policy.spec,
+            "mode": "passive law" if policy.passive else "policy",
+            "episodes": len(eps),
+            "diverged": sum(1 for e in eps if e["diverged"] or e["metrics"] is None),
+            "J": _stats(js[p].tolist(), ("mean", "median", "p90", "worst")),
+        }
+        for key in PROFILE_METRICS:
+            entry[key] = _stats([float(m[key]) for m in finished], ("mean", "p90"))
+        entry["win_rate"] = {
+            policies[f].label: float(np.mean(js[p] < js[f])) if len(eps) else None for f in fixed if f != p
+        }
+        out[policy.label] = entry
+    return out
+
+
+def _fmt(value: float | None) -> str:
+    return "-" if value is None else f"{value:.4g}"
+
+
+def summary_markdown(summary: dict[str, Any], n_scenarios: int) -> str:
+    """The held-out summary as a Markdown table.
+
+    Parameters
+    ----------
+    summary : dict
+        :func:`summarize_held_out`'s result.
+    n_scenarios : int
+        Size of the held-out set flown.
+
+    Returns
+    -------
+    str
+        A heading line, the table, and a note on diverged episodes.
+    """
+    fixed = [label for label, s in summary.items() if s["mode"] == "passive law"]
+    header = ["policy", "mode", "mean J", "median J", "p90 J", "worst J",
+              "load mean [lbf]", "load p90 [lbf]", "accel mean [g]", "accel p90 [g]",
+              "t_ss mean [s]", "t_ss p90 [s]", "miss mean [ft]", "miss p90 [ft]", "diverged",
+              *(f"win vs {f}" for f in fixed)]
+    lines = [
+        f"Held-out test set: {n_scenarios} scenarios (lower J is better; a diverged episode counts as J = 1e6).",
+        "",
+        "| " + " | ".join(header) + " |",
+        "|" + "|".join("---" for _ in header) + "|",
+    ]
+    for label, s in summary.items():
+        cells = [f"`{label}`", s["mode"], *(_fmt(s["J"][k]) for k in ("mean", "median", "p90", "worst"))]
+        for key in PROFILE_METRICS:
+            cells += [_fmt(s[key]["mean"]), _fmt(s[key]["p90"])]
+        cells.append(str(s["diverged"]))
+        cells += ["-" if f == label else _fmt(s["win_rate"].get(f)) for f in fixed]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _save(fig: Figure, path: Path) -> None:
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=110)
+
+
+def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntry],
+              episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
+    """The 2x2 figure of one sweep: peak load, peak follower acceleration, time to steady state and J.
+
+    Parameters
+    ----------
+    axis : Axis
+        The swept condition.
+    values : sequence of float
+        Its values.
+    policies : sequence of PolicyEntry
+        The policies, one line each.
+    episodes : sequence of sequence of dict
+        ``episodes[p][k]``: policy ``p`` at ``values[k]``.
+    path : Path
+        PNG file to write.
+    """
+    panels = (("max_tension_lbf", "peak tether load [lbf]"), ("max_follower_accel_g", "peak follower accel. [g]"),
+              ("t_steady_s", "time to steady state [s]"), ("objective_J", "objective J [-]"))
+    fig = Figure(figsize=(10.0, 7.5))
+    grid = fig.subplots(2, 2, sharex=True)
+    x = np.asarray(values, dtype=float)
+    handles: list[Any] = []
+    any_failed = False
+    for ax, (key, ylabel) in zip(grid.flat, panels, strict=True):
+        ax.axvspan(*axis.training, color="0.85", zorder=0)
+        ax.axvline(axis.design, color="k", linestyle="--", linewidth=1.0, zorder=1)
+        top = blended_transform_factory(ax.transData, ax.transAxes)
+        for p, policy in enumerate(policies):
+            y = np.array([float(e["metrics"][key]) if e["metrics"] is not None else np.nan for e in episodes[p]])
+            (line,) = ax.plot(x, y, marker="o", markersize=4, label=policy.label, zorder=3)
+            failed = np.isnan(y)
+            if failed.any():
+                any_failed = True
+                ax.plot(x[failed], np.full(failed.sum(), 0.97), linestyle="none", marker="x", markersize=7,
+                        color=line.get_color(), transform=top, clip_on=False, zorder=4)
+            if key == panels[0][0]:
+                handles.append(line)
+        if key == "objective_J":
+            ax.set_yscale("log")
+        if axis.log:
+            ax.set_xscale("log")
+            ax.set_xticks(sorted({axis.low, axis.high, axis.design, *axis.training}))
+            ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    for ax in grid[1]:
+        ax.set_xlabel(axis.label)
+    handles += [
+        Patch(color="0.85", label="training range"),
+        Line2D([], [], color="k", linestyle="--", linewidth=1.0, label="design point"),
+    ]
+    if any_failed:
+        handles.append(Line2D([], [], color="0.3", linestyle="none", marker="x", label="diverged (top edge)"))
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), frameon=False)
+    fig.suptitle(f"{axis.label.split(' [')[0]} alone, other conditions at the design point")
+    fig.tight_layout(rect=(0.0, 0.08, 1.0, 0.96))
+    _save(fig, path)
+
+
+def plot_profile(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
+    """The performance profile: each policy's sorted J over the held-out set (log y).
+
+    Parameters
+    ----------
+    policies : sequence of PolicyEntry
+        The policies, one line each.
+    episodes : sequence of sequence of dict
+        ``episodes[p][i]``: policy ``p`` on held-out scenario ``i``.
+    path : Path
+        PNG file to write.
+    """
+    fig = Figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
+    for policy, eps in zip(policies, episodes, strict=True):
+        j = np.sort([episode_J(e) for e in eps])
+        if j.size == 0:
+            continue
+        fraction = (np.arange(j.size) + 1) / j.size
+        ax.plot(fraction, j, marker="." if j.size <= 50 else None, label=policy.label)
+    ax.set_yscale("log")
+    ax.set_xlabel("fraction of held-out scenarios")
+    ax.set_ylabel("objective J, sorted [-]")
+    ax.set_title(f"Performance profile on the held-out set ({max((len(e) for e in episodes), default=0)} scenarios)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def robustness(
+    policies: str | Sequence[str | PolicyEntry],
+    out_dir: str | Path,
+    *,
+    points: int = 8,
+    held_out: int = HELD_OUT_SIZE,
+    n_beads: int = 100,
+    jobs: int = 2,
+    env_id: str = "TetherReel-v0",
+    verbose: bool = True,
+) -> dict[str, Any]:
+    """Fly every policy over the sweeps and the held-out set, and write the tables, figures and summary.
+
+    Parameters
+    ----------
+    policies : str or sequence
+        ``"none,llm,ppo=models/ppo.zip"``, its entries, or :class:`PolicyEntry` objects.
+    out_dir : str or Path
+        Folder of the outputs (made if needed).
+    points : int
+        Values per axis.
+    held_out : int
+        Number of held-out scenarios flown (the first ones of the set).
+    n_beads : int
+        Tether beads of the env.
+    jobs : int
+        Worker processes.
+    env_id : str
+        Registered env id (scenarios are pinned through reset options).
+    verbose : bool
+        Print progress and the summary table.
+
+    Returns
+    -------
+    dict
+        The content of ``summary.json``.
+    """
+    if points < 1:
+        raise ValueError(f"points must be at least 1, got {points}")
+    if not 0 <= held_out <= HELD_OUT_SIZE:
+        raise ValueError(f"held_out must be in [0, {HELD_OUT_SIZE}], got {held_out}")
+    if jobs < 1:
+        raise ValueError(f"jobs must be at least 1, got {jobs}")
+    entries: list[PolicyEntry] = []
+    items: list[str | PolicyEntry] = [policies] if isinstance(policies, str) else list(policies)
+    for item in items:
+        entries += [item] if isinstance(item, PolicyEntry) else parse_policies(item)
+    if len({p.label for p in entries}) != len(entries):
+        raise ValueError(f"policy labels must be unique, got {[p.label for p in entries]}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    base = DESIGN_POINT.replace(n_beads=n_beads)
+    sweep = [(axis, value) for axis in AXES for value in axis.values(points)]
+    tests = load_test_set(n_beads)[:held_out]
+    cases = [axis.scenario(value, base) for axis, value in sweep] + tests
+    if verbose:
+        print(f"{len(entries)} policies x {len(cases)} scenarios ({len(sweep)} on the axes, {len(tests)} held out), "
+              f"{n_beads} beads, {jobs} jobs", flush=True)
+    t0 = time.perf_counter()
+    flown = fly_all(entries, cases, n_beads=n_beads, jobs=jobs, env_id=env_id)
+    wall = time.perf_counter() - t0
+    on_axes = [eps[:len(sweep)] for eps in flown]
+    on_tests = [eps[len(sweep):] for eps in flown]
+
+    metric_fields = [*METRICS, "diverged"]
+    axis_rows = []
+    for policy, eps in zip(entries, on_axes, strict=True):
+        for (axis, value), episode in zip(sweep, eps, strict=True):
+            axis_rows.append({"policy": policy.label, "axis": axis.name, "value": value,
+                              **{k: float(episode["scenario"][k]) for k in CONDITIONS}, **episode_row(episode)})
+    write_csv(out / "axes.csv", axis_rows, ["policy", "axis", "value", *CONDITIONS, *metric_fields])
+    test_rows = []
+    for policy, eps in zip(entries, on_tests, strict=True):
+        for i, episode in enumerate(eps):
+            test_rows.append({"policy": policy.label, "scenario": i,
+                              **{k: float(episode["scenario"][k]) for k in CONDITIONS}, **episode_row(episode)})
+    write_csv(out / "held_out.csv", test_rows, ["policy", "scenario", *CONDITIONS, *metric_fields])
+
+    for axis in AXES:
+        idx = [k for k, (a, _) in enumerate(sweep) if a is axis]
+        plot_axis(axis, [sweep[k][1] for k in idx], entries, [[eps[k] for k in idx] for eps in on_axes],
+                  out / f"axis_{axis.name}.png")
+    plot_profile(entries, on_tests, out / "held_out_J.png")
+
+    per_policy = summarize_held_out(entries, on_tests)
+    table = summary_markdown(per_policy, len(tests))
+    summary = {
+        "command": "python -m agents.robustness",
+        "env_id": env_id,
+        "n_beads": n_beads,
+        "points": points,
+        "held_out": len(tests),
+        "jobs": jobs,
+        "wall_time_s": round(wall, 2),
+        "diverged_J": DIVERGED_J,
+        "axes": {a.name: {"values": a.values(points), "training_range": list(a.training), "design": a.design}
+                 for a in AXES},
+        "policies": per_policy,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (out / "summary.md").write_text(f"# Robustness: held-out summary\n\n{table}")
+    if verbose:
+        print(table)
+        print(f"flown in {wall:.1f} s; wrote {out}", flush=True)
+    return summary
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(prog="python -m agents.robustness", description=__doc__.splitlines()[0])
+    parser.add_argument("--policies", required=True,
+                        help="comma-separated SPEC or LABEL=SPEC: none, llm, lrm, taper, LAW:NAME, PATH.zip")
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--points", type=int, default=8, help="values per axis (default 8)")
+    parser.add_argument("--held-out", type=int, default=HELD_OUT_SIZE,
+                        help=f"held-out scenarios flown, the first of the set (default all {HELD_OUT_SIZE})")
+    parser.add_argument("--n-beads", type=int, default=100, help="tether beads (default 100)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--env", default="TetherReel-v0", help="registered env id")
+    args = parser.parse_args(argv)
+    summary = robustness(args.policies, args.out, points=args.points, held_out=args.held_out, n_beads=args.n_beads,
+                         jobs=args.jobs, env_id=args.env)
+    summary["command"] = " ".join(["python -m agents.robustness", *(argv if argv is not None else sys.argv[1:])])
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
