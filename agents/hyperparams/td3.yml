@@ -1,6 +1,6 @@
 # TD3 (off-policy), keyed by env id.
 TetherReelRandom-v0: &random
-  n_timesteps: 100000
+  n_timesteps: 20000
   policy: MlpPolicy
   n_envs: 1
   normalize: true
@@ -17,7 +17,7 @@ TetherReelRandom-v0: &random
   action_noise: {normal: 0.1}
 TetherReel-v0:               # the design point only, from the taper designed there
   <<: *random
-  n_timesteps: 30000
+  n_timesteps: 10000
   env_kwargs: {n_beads: 25, action: taper, passive_law: "taper:design_point"}
 default:
   <<: *random

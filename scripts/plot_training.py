@@ -1,0 +1,64 @@
+"""Training curves: the evaluation's mean J against training steps, beside the fixed laws.
+
+``python scripts/plot_training.py RUN_DIR [RUN_DIR ...] --out PATH`` reads each run's
+``evaluations.json`` (written by ``python train.py``) and plots the mean J of the fixed
+evaluation set against the training steps, with the distribution-wide fixed laws' mean J
+on the same scenarios as horizontal lines (those of the first run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def main() -> None:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", type=Path, nargs="+", help="run folders of python train.py")
+    parser.add_argument("--labels", nargs="*", default=None, help="a label per run (default: the folder names)")
+    parser.add_argument("--out", type=Path, required=True, help="PNG to write")
+    args = parser.parse_args()
+    labels = args.labels or [f"{run.parent.name}/{run.name}" for run in args.runs]
+    fig = Figure(figsize=(10.0, 4.0), dpi=110)
+    FigureCanvasAgg(fig)
+    ax, ax_win = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    baselines: dict[str, float] = {}
+    for run, label in zip(args.runs, labels, strict=True):
+        data = json.loads((run / "evaluations.json").read_text())
+        steps = [e["timesteps"] for e in data["evaluations"]]
+        line = ax.plot(steps, [e["objective_J_mean"] for e in data["evaluations"]], marker="o", markersize=3,
+                       label=label)[0]
+        for spec, style in zip(data["baselines"], ("--", "-.", ":"), strict=False):
+            wins = [e["win_rate"][spec] for e in data["evaluations"]]
+            ax_win.plot(steps, wins, linestyle=style, color=line.get_color(), label=f"{label} vs {spec}")
+        if not baselines:
+            baselines = {spec: float(np.mean(b["objective_J"])) for spec, b in data["baselines"].items()}
+    others = ", ".join(f"{spec} {value:.3g}" for spec, value in baselines.items() if not spec.startswith("taper"))
+    for spec, value in baselines.items():
+        if spec.startswith("taper"):
+            ax.axhline(value, linestyle=":", color="k", label=f"{spec} (passive)")
+    ax.set_xlabel("training steps")
+    ax.set_ylabel("mean J on the evaluation scenarios")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"mean J (off the chart: {others})", fontsize=9)
+    ax_win.set_xlabel("training steps")
+    ax_win.set_ylabel("win rate (lower J than the law)")
+    ax_win.set_ylim(-0.02, 1.02)
+    ax_win.grid(True, alpha=0.3)
+    ax_win.legend(fontsize=7)
+    ax_win.set_title("win rate on the evaluation scenarios", fontsize=9)
+    fig.tight_layout()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.out)
+    print(f"saved {args.out}")
+
+
+if __name__ == "__main__":
+    main()
