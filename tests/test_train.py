@@ -149,3 +149,20 @@ def test_command_line_flags_have_help_and_bad_values_are_refused():
         parse_pairs(["n_steps"], "--hyperparams")
     with pytest.raises(SystemExit):
         parser.parse_args(["--algo", "dqn"])
+
+
+def test_the_same_seed_gives_the_same_training_run(tmp_path):
+    import torch
+    from stable_baselines3 import PPO
+
+    from agents.train import main
+
+    args = ["--algo", "ppo", "-n", "128", "--n-envs", "1", "--seed", "3", *SMALL_ENV, "--hyperparams", *TINY["ppo"],
+            "--eval-freq", "0", "--no-progress-bar"]
+    for name in ("a", "b"):
+        assert main([*args, "-f", str(tmp_path / name)]) == 0
+    params = [PPO.load(tmp_path / name / "ppo" / "TetherReel-v0_1" / "final_model.zip").policy.state_dict()
+              for name in ("a", "b")]
+    assert params[0].keys() == params[1].keys()
+    for key in params[0]:
+        assert torch.equal(params[0][key], params[1][key]), key
