@@ -15,7 +15,7 @@ draws drop speed, mass ratio, drag ratio and tether stiffness at every reset fro
 
 ## Action Space
 ``Box(-1, 1, (1,), float32)``. An action ``a`` is clipped to [-1, 1], then mapped in one
-place (:meth:`TetherReelEnv.command_from_action`) to ``u = (a + 1) / 2`` in [0, 1]:
+place (:meth:`TetherReelEnv.command_from_action`) to a command, with ``u = (a + 1) / 2``:
 
 | mode      | command                                   | range                          |
 |-----------|-------------------------------------------|--------------------------------|
