@@ -8,9 +8,11 @@ Run ``python benchmarks/bench_env.py [--json PATH] [--repeats R] [--steps N]``. 
    step): best of ``R`` episodes, the no-brake impact point (for the miss distance)
    already cached, as it is when one scenario is flown again; and the same with that
    cache cleared, as for every new scenario of ``TetherReelRandom-v0``;
-2. env steps per second at the default control interval (0.1 s) with random actions
-   (seeded) on ``TetherReelRandom-v0``, the way training meets it: one env on one core,
-   and a vector of two (Gymnasium's ``AsyncVectorEnv``, one process per env) on two cores.
+2. env steps per second at the default control interval (0.1 s) on ``TetherReelRandom-v0``
+   at 100 beads, a new scenario every episode as in training, with the paper's LRM as the
+   passive law and no command (so that every episode is a whole deployment, whatever the
+   draw): one env on one core, and a vector of two (Gymnasium's ``AsyncVectorEnv``, one
+   process per env) on two cores.
 
 Targets (issue 3): one whole episode under 1 s at 100 beads and under 0.1 s at 25 beads.
 """
@@ -61,30 +63,30 @@ def episode_wall_s(n_beads: int, repeats: int, cached: bool) -> tuple[float, int
 
 
 def steps_per_second(n_envs: int, n_steps: int) -> float:
+    no_command = np.array([-1.0], dtype=np.float32)
     if n_envs == 1:
-        env = gym.make("TetherReelRandom-v0")
-        env.action_space.seed(0)
+        env = gym.make("TetherReelRandom-v0", passive_law="lrm")
         env.reset(seed=0)
         for _ in range(20):  # warm up
-            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            _, _, term, trunc, _ = env.step(no_command)
             if term or trunc:
                 env.reset()
         t0 = time.perf_counter()
         for _ in range(n_steps):
-            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            _, _, term, trunc, _ = env.step(no_command)
             if term or trunc:
                 env.reset()
         wall = time.perf_counter() - t0
         env.close()
         return n_steps / wall
-    venv = gym.make_vec("TetherReelRandom-v0", num_envs=n_envs, vectorization_mode="async")
-    venv.action_space.seed(0)
+    venv = gym.make_vec("TetherReelRandom-v0", num_envs=n_envs, vectorization_mode="async", passive_law="lrm")
+    actions = np.full((n_envs, 1), -1.0, dtype=np.float32)
     venv.reset(seed=0)
     for _ in range(20):
-        venv.step(venv.action_space.sample())
+        venv.step(actions)
     t0 = time.perf_counter()
     for _ in range(n_steps // n_envs):
-        venv.step(venv.action_space.sample())
+        venv.step(actions)
     wall = time.perf_counter() - t0
     venv.close()
     return (n_steps // n_envs) * n_envs / wall
@@ -108,10 +110,10 @@ def main() -> None:
         print(f"{n:>6} {steps:>6} {wall:>12.3f} {fresh:>17.3f}")
     out["episodes"] = episodes
     one = steps_per_second(1, args.steps)
-    print(f"TetherReelRandom-v0, random actions, 100 beads: {one:.0f} steps/s (one env, one core)")
+    print(f"TetherReelRandom-v0, passive LRM, 100 beads: {one:.0f} steps/s (one env, one core)")
     pin(set(allowed))
     two = steps_per_second(2, args.steps) if len(allowed) >= 2 else float("nan")
-    print(f"TetherReelRandom-v0, random actions, 100 beads: {two:.0f} steps/s (AsyncVectorEnv of two)")
+    print(f"TetherReelRandom-v0, passive LRM, 100 beads: {two:.0f} steps/s (AsyncVectorEnv of two)")
     out["steps_per_s"] = {"one_env": one, "async_vector_of_two": two}
     if args.json is not None:
         args.json.write_text(json.dumps(out, indent=2) + "\n")
