@@ -99,8 +99,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000, help="env steps per steps-per-second measurement")
     args = parser.parse_args()
     allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [0]
-    pin({allowed[-1]})
     out: dict[str, object] = {"machine": platform.processor() or platform.machine(), "cores": len(allowed)}
+    # the vector first, before this process is pinned: its workers would inherit the pin
+    two = steps_per_second(2, args.steps) if len(allowed) >= 2 else float("nan")
+    pin({allowed[-1]})
     print(f"{'beads':>6} {'steps':>6} {'episode [s]':>12} {'new scenario [s]':>17}")
     episodes = {}
     for n in BEADS:
@@ -111,8 +113,6 @@ def main() -> None:
     out["episodes"] = episodes
     one = steps_per_second(1, args.steps)
     print(f"TetherReelRandom-v0, passive LRM, 100 beads: {one:.0f} steps/s (one env, one core)")
-    pin(set(allowed))
-    two = steps_per_second(2, args.steps) if len(allowed) >= 2 else float("nan")
     print(f"TetherReelRandom-v0, passive LRM, 100 beads: {two:.0f} steps/s (AsyncVectorEnv of two)")
     out["steps_per_s"] = {"one_env": one, "async_vector_of_two": two}
     if args.json is not None:
