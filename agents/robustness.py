@@ -379,6 +379,12 @@ def _save(fig: Figure, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
+def line_style(index: int) -> dict[str, Any]:
+    """Colour, line style and marker of the ``index``-th policy: distinct for up to 30 policies."""
+    group = index // 10
+    return {"color": f"C{index % 10}", "linestyle": ("-", "--", ":")[group % 3], "marker": ("o", "s", "^")[group % 3]}
+
+
 def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntry],
               episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
     """The 2x2 figure of one sweep: peak load, peak follower acceleration, time to steady state and J.
@@ -409,7 +415,7 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
         top = blended_transform_factory(ax.transData, ax.transAxes)
         for p, policy in enumerate(policies):
             y = np.array([float(e["metrics"][key]) if e["metrics"] is not None else np.nan for e in episodes[p]])
-            (line,) = ax.plot(x, y, marker="o", markersize=4, label=policy.label, zorder=3)
+            (line,) = ax.plot(x, y, markersize=4, label=policy.label, zorder=3, **line_style(p))
             failed = np.isnan(y)
             if failed.any():
                 any_failed = True
@@ -454,12 +460,14 @@ def plot_profile(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[di
     """
     fig = Figure(figsize=(7.5, 5.0))
     ax = fig.subplots()
-    for policy, eps in zip(policies, episodes, strict=True):
+    for p, (policy, eps) in enumerate(zip(policies, episodes, strict=True)):
         j = np.sort([episode_J(e) for e in eps])
         if j.size == 0:
             continue
         fraction = (np.arange(j.size) + 1) / j.size
-        ax.plot(fraction, j, marker="." if j.size <= 50 else None, label=policy.label)
+        style = line_style(p)
+        style["marker"] = style["marker"] if j.size <= 50 else None
+        ax.plot(fraction, j, label=policy.label, **style)
     ax.set_yscale("log")
     ax.set_xlabel("fraction of held-out scenarios")
     ax.set_ylabel("objective J, sorted [-]")
