@@ -509,12 +509,11 @@ def test_nonfinite_action_raises_value_error(bad):
         env.step(np.array([bad], dtype=np.float64))
 
 
-def test_unknown_constructor_argument_raises_type_error():
-    # Python's own error for an unknown keyword; gym.make re-raises it as a TypeError naming the argument
-    with pytest.raises(TypeError, match="bogus"):
+def test_unknown_constructor_argument_raises_value_error_naming_it():
+    with pytest.raises(ValueError, match="bogus"):
         gym.make("TetherReel-v0", bogus=1)
-    with pytest.raises(TypeError, match="bogus"):
-        TetherReelEnv(bogus=1)  # type: ignore[call-arg]
+    with pytest.raises(ValueError, match="unknown argument"):
+        TetherReelEnv(bogus=1, other=2)
 
 
 @pytest.mark.filterwarnings("ignore:.*render_mode='foo'.*:UserWarning")  # gym.make's own warning
@@ -836,3 +835,12 @@ def test_taper_mode_at_action_zero_flies_the_passive_taper_and_scales_its_decele
     assert info["metrics"]["objective_J"] == pytest.approx(stronger["objective_J"], rel=1e-9)
     with pytest.raises(ValueError, match="passive_law"):
         gym.make("TetherReel-v0", n_beads=20, action="taper", passive_law="lrm")
+
+
+def test_the_argument_list_is_the_constructor_signature():
+    import inspect
+
+    from tether_env.env import ARGUMENTS
+
+    names = [p for p in inspect.signature(TetherReelEnv.__init__).parameters if p not in ("self", "unknown")]
+    assert tuple(names) == ARGUMENTS

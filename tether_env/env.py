@@ -105,7 +105,7 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `objective`          | paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
 | `render_mode`        | None         | None, `"rgb_array"` or `"human"`                                    |
 
-``reset(options={"scenario": s})`` flies scenario ``s`` (its bead count replaced by
+An unknown argument raises ``ValueError`` too. ``reset(options={"scenario": s})`` flies scenario ``s`` (its bead count replaced by
 ``n_beads``) for that episode, for evaluation on a fixed set.
 
 ## Version History
@@ -155,6 +155,11 @@ PRIVILEGED_SCALES = {
 }
 """Scales of the privileged entries (6-9)."""
 PRIVILEGED_HIGH = np.full(4, 100.0)
+ARGUMENTS = (
+    "scenario", "randomize", "ranges", "control_interval_s", "n_beads", "force_max_lbf", "rate_max_fps",
+    "action", "passive_law", "observation", "objective", "render_mode",
+)
+"""The constructor's arguments (see the module docstring's Arguments table)."""
 TERMS = ("accel", "steady", "load", "miss")
 """Names of the objective terms, in the order of Eq. 15."""
 
@@ -179,7 +184,11 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         observation: str = "sensor",
         objective: ObjectiveParams | None = None,
         render_mode: str | None = None,
+        **unknown: Any,
     ) -> None:
+        if unknown:  # a ValueError like every other bad argument, not Python's TypeError
+            raise ValueError(f"unknown argument(s) {sorted(unknown)} of TetherReelEnv; the arguments are "
+                             f"{list(ARGUMENTS)}")
         if scenario is not None and not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a Scenario, got {scenario!r}")
         if not isinstance(randomize, bool):
