@@ -105,8 +105,9 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `objective`          | paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
 | `render_mode`        | None         | None, `"rgb_array"` or `"human"`                                    |
 
-An unknown argument raises ``ValueError`` too. ``reset(options={"scenario": s})`` flies scenario ``s`` (its bead count replaced by
-``n_beads``) for that episode, for evaluation on a fixed set.
+An unknown argument raises ``ValueError`` too. ``reset(options={"scenario": s})`` flies
+scenario ``s`` (its bead count replaced by ``n_beads``) for that episode, for evaluation
+on a fixed set.
 
 ## Version History
 - v0: initial version.
