@@ -124,3 +124,15 @@ def test_commanded_rate_limit_replaces_the_cap_and_keeps_the_taper():
     assert sim.result().payout_rate_fps.max() < 101.0
     with pytest.raises(ValueError, match="commanded_rate_limit"):
         te.Deployment(te.Scenario(n_beads=10), te.CommandedBrake()).set_rate_limit(100.0)
+
+
+def test_taper_with_an_llm_spring_adds_the_spring_force():
+    hybrid = te.TaperedRateLimit(r1=60.0, r2=250.0).with_spring(te.LLM(r1=0.3, r2=300.0))
+    assert (hybrid.spring_gain_lbf_ft, hybrid.spring_start_ft) == (0.3, 300.0)
+    for payout, rate in [(100.0, 50.0), (600.0, 50.0), (950.0, 90.0)]:
+        v_ref = min(250.0, np.sqrt(2.0 * 60.0 * (1000.0 - payout) + 1.0))
+        expected = 1.0 + 0.3 * max(0.0, payout - 300.0) + (1697.26 * (rate - v_ref) ** 2 if rate > v_ref else 0.0)
+        assert hybrid.force_lbf(payout, rate) == pytest.approx(expected, rel=1e-12)
+        kernel = dyn.brake_force(hybrid.coefficients(1000.0), payout * FOOT_M, rate * FOOT_M, 1000.0 * FOOT_M)
+        assert kernel == pytest.approx(lbf_to_n(expected), rel=1e-9)
+    assert te.TaperedRateLimit().coefficients(1000.0)[1] == 0.0  # no spring by default

@@ -163,7 +163,8 @@ class TaperedRateLimit(ReelLaw):
     up to the cap R2, then the allowed rate falls along a constant deceleration R1, so the
     reel reaches full length at ``v_end``. The clutch is the LRM's: ``F_r = G (s_dot -
     v_ref)^2 + 1`` [lbf] above the limit, with the LRM's gain G, so a rate above the limit
-    meets a force that grows within one physics step.
+    meets a force that grows within one physics step. An LLM spring may act beside the
+    clutch (:meth:`with_spring`): the hybrid of the two passive devices.
     """
 
     r1: float = 60.0
@@ -174,6 +175,10 @@ class TaperedRateLimit(ReelLaw):
     """Rate v_end allowed at full length [ft/s]: small, so the reel locks almost at rest."""
     clutch_gain: float = 1697.26
     """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
+    spring_gain_lbf_ft: float = 0.0
+    """Gain of an LLM spring acting beside the clutch [lbf/ft] (0: none), Eq. 14's R1."""
+    spring_start_ft: float = 0.0
+    """Length where that spring starts [ft], Eq. 14's R2."""
     name: ClassVar[str] = "taper"
 
     def __post_init__(self) -> None:
@@ -181,6 +186,8 @@ class TaperedRateLimit(ReelLaw):
         check_range("TaperedRateLimit.r2", self.r2, 0.0, 1e4)
         check_range("TaperedRateLimit.end_rate_fps", self.end_rate_fps, 0.0, 1e4)
         check_range("TaperedRateLimit.clutch_gain", self.clutch_gain, 0.0, 1e9, low_open=True)
+        check_range("TaperedRateLimit.spring_gain_lbf_ft", self.spring_gain_lbf_ft, 0.0, 1e7)
+        check_range("TaperedRateLimit.spring_start_ft", self.spring_start_ft, -1e5, 1e5)
 
     def coefficients(self, tether_length_ft: float) -> np.ndarray:  # noqa: D102
         b = zero_coefficients()
@@ -189,7 +196,13 @@ class TaperedRateLimit(ReelLaw):
         b[B_RATE_CAP] = self.r2 * FOOT_M
         b[B_RATE_DECEL] = self.r1 * FOOT_M
         b[B_RATE_END] = self.end_rate_fps * FOOT_M
+        b[B_LEN_GAIN] = lbf_per_ft_to_n_per_m(self.spring_gain_lbf_ft)
+        b[B_LEN_START] = self.spring_start_ft * FOOT_M
         return b
+
+    def with_spring(self, llm: LLM) -> TaperedRateLimit:
+        """A copy with an LLM's spring beside the clutch: ``F_r += R1_llm max(0, s - R2_llm)``."""
+        return replace(self, spring_gain_lbf_ft=llm.r1, spring_start_ft=llm.r2)
 
     def rate_limit_fps(self, payout_ft: float, tether_length_ft: float = 1000.0) -> float:
         """The allowed pay-out rate v_ref(s) [ft/s] at pay-out ``s`` [ft]."""
