@@ -88,11 +88,13 @@ class LawPolicy:
         tether_length_ft: float = 1000.0,
     ) -> None:
         self.taper_reference: TaperedRateLimit | None = None
+        self.taper_range = TAPER_ACTION_RANGE
         if env is not None:
             base = env.unwrapped
             action = base.action_mode  # type: ignore[attr-defined]
             if action == "taper":
                 self.taper_reference = base.passive_law  # type: ignore[attr-defined]
+                self.taper_range = float(base.taper_range)  # type: ignore[attr-defined]
             force_max_lbf = base.force_max_lbf  # type: ignore[attr-defined]
             rate_max_fps = base.rate_max_fps  # type: ignore[attr-defined]
             tether_length_ft = base.base_scenario.tether.length_ft  # type: ignore[attr-defined]
@@ -137,7 +139,7 @@ class LawPolicy:
         batch = obs.reshape(-1, obs.shape[-1])
         if self.action_mode == "taper":  # the law's deceleration relative to the env's taper
             assert self.taper_reference is not None and isinstance(self.law, TaperedRateLimit)
-            value = np.clip(math.log(self.law.r1 / self.taper_reference.r1) / math.log(TAPER_ACTION_RANGE), -1, 1)
+            value = np.clip(math.log(self.law.r1 / self.taper_reference.r1) / math.log(self.taper_range), -1, 1)
             actions_taper = np.full((batch.shape[0], 1), value, dtype=np.float32)
             return (actions_taper[0] if obs.ndim == 1 else actions_taper), state
         top = self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps

@@ -844,3 +844,13 @@ def test_the_argument_list_is_the_constructor_signature():
 
     names = [p for p in inspect.signature(TetherReelEnv.__init__).parameters if p not in ("self", "unknown")]
     assert tuple(names) == ARGUMENTS
+
+
+def test_taper_range_sets_the_reach_of_the_taper_action():
+    env = gym.make("TetherReel-v0", n_beads=10, action="taper", passive_law="taper:distribution", taper_range=8.0)
+    r1 = load_design("taper", "distribution").r1
+    assert env.unwrapped.command_from_action(np.array([1.0])) == pytest.approx(8.0 * r1)
+    assert env.unwrapped.command_from_action(np.array([-1.0])) == pytest.approx(r1 / 8.0)
+    for bad in (1.0, 0.5, 101.0, float("nan")):
+        with pytest.raises(ValueError, match="taper_range"):
+            gym.make("TetherReel-v0", n_beads=10, action="taper", passive_law="taper", taper_range=bad)

@@ -21,7 +21,7 @@ place (:meth:`TetherReelEnv.command_from_action`) to a command, with ``u = (a + 
 |-----------|-------------------------------------------|--------------------------------|
 | `"brake"` | brake force ``u * force_max_lbf`` [lbf]   | 0 to 1000 lbf by default       |
 | `"rate"`  | pay-out rate limit ``u * rate_max_fps``   | 0 to 500 ft/s by default       |
-| `"taper"` | taper deceleration ``R1 * 4**a``          | R1 / 4 to 4 R1 [ft/s^2]        |
+| `"taper"` | taper deceleration ``R1 * taper_range**a`` | R1 / 4 to 4 R1 by default [ft/s^2] |
 
 ``force_max_lbf`` (1000 lbf) exceeds the largest force the paper's laws apply at the
 design point (LRM 421 lbf, LLM 173 lbf). In the ``"rate"`` mode a clutch with the LRM's
@@ -33,7 +33,7 @@ A ``passive_law`` ("none", "llm", "lrm", "taper", "llm:NAME" for a saved design,
 ``a = -1`` (no command) the env flies that law exactly as :func:`tether_env.simulate` does.
 In the ``"rate"`` mode the command replaces the passive law's rate cap. The ``"taper"``
 mode needs a tapered rate limit as the passive law (``"taper"`` or ``"taper:NAME"``): the
-action scales its deceleration R1 by ``4**a`` (:data:`TAPER_ACTION_RANGE`), so ``a = 0``
+action scales its deceleration R1 by ``taper_range**a`` (4 by default), so ``a = 0``
 flies the passive law exactly and a policy learns only how to adapt its braking
 strength; its cap R2 and final rate stay. The action that leaves the passive law as it
 is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brake"`` mode and 0 in the
@@ -99,6 +99,7 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `n_beads`            | 100          | tether beads, integer in [2, 2000] (replaces the scenario's)        |
 | `force_max_lbf`      | 1000         | brake force of `a = 1` [lbf], in (0, 1e5]                           |
 | `rate_max_fps`       | 500          | rate limit of `a = 1` in the `"rate"` mode [ft/s], in (0, 5000]     |
+| `taper_range`        | 4            | taper deceleration factor of `a = 1` (`"taper"` mode), in (1, 100]  |
 | `action`             | `"brake"`    | `"brake"`, `"rate"` or `"taper"`                                    |
 | `passive_law`        | `"none"`     | law acting at every physics step (see Action Space)                |
 | `observation`        | `"sensor"`   | `"sensor"` or `"privileged"`                                        |
@@ -136,7 +137,8 @@ DIVERGED_J = 1e6
 ACTION_MODES = ("brake", "rate", "taper")
 """The env's action modes (see the module docstring)."""
 TAPER_ACTION_RANGE = 4.0
-"""In the ``"taper"`` mode, action +-1 multiplies or divides the passive taper's deceleration by this [-]."""
+"""Default ``taper_range``: in the ``"taper"`` mode action +-1 multiplies or divides the passive taper's
+deceleration by it [-]."""
 
 SENSOR_SCALES = {
     "payout": 1000.0,  # [ft]
@@ -158,7 +160,7 @@ PRIVILEGED_SCALES = {
 PRIVILEGED_HIGH = np.full(4, 100.0)
 ARGUMENTS = (
     "scenario", "randomize", "ranges", "control_interval_s", "n_beads", "force_max_lbf", "rate_max_fps",
-    "action", "passive_law", "observation", "objective", "render_mode",
+    "taper_range", "action", "passive_law", "observation", "objective", "render_mode",
 )
 """The constructor's arguments (see the module docstring's Arguments table)."""
 TERMS = ("accel", "steady", "load", "miss")
@@ -180,6 +182,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         n_beads: int = 100,
         force_max_lbf: float = 1000.0,
         rate_max_fps: float = 500.0,
+        taper_range: float = TAPER_ACTION_RANGE,
         action: str = "brake",
         passive_law: str | ReelLaw = "none",
         observation: str = "sensor",
@@ -201,6 +204,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"n_beads must be an integer in [2, 2000], got {n_beads!r}")
         check_range("force_max_lbf", force_max_lbf, 0.0, 1e5, low_open=True)
         check_range("rate_max_fps", rate_max_fps, 0.0, 5000.0, low_open=True)
+        check_range("taper_range", taper_range, 1.0, 100.0, low_open=True)
         if action not in ACTION_MODES:
             raise ValueError(f"action must be one of {list(ACTION_MODES)}, got {action!r}")
         if observation not in ("sensor", "privileged"):
@@ -226,6 +230,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.n_beads = n_beads
         self.force_max_lbf = float(force_max_lbf)
         self.rate_max_fps = float(rate_max_fps)
+        self.taper_range = float(taper_range)
         self.action_mode = action
         self.observation_mode = observation
         self.objective = objective if objective is not None else ObjectiveParams()
@@ -306,7 +311,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         u = 0.5 * (float(np.clip(a[0], -1.0, 1.0)) + 1.0)
         if self.action_mode == "taper":
             assert isinstance(self.passive_law, TaperedRateLimit)
-            return self.passive_law.r1 * TAPER_ACTION_RANGE ** float(np.clip(a[0], -1.0, 1.0))
+            return self.passive_law.r1 * self.taper_range ** float(np.clip(a[0], -1.0, 1.0))
         return u * (self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps)
 
     @property
