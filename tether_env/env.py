@@ -95,6 +95,7 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `randomize`          | False        | draw the four conditions from `ranges` at each reset                |
 | `ranges`             | see right    | :class:`~tether_env.params.ScenarioRanges`: drop speed 400-900 ft/s, |
 |                      |              | mass ratio 0.5-5 %, drag ratio 1.25-5, stiffness 0.5-2x the paper's  |
+| `design_point_fraction` | 0      | with `randomize`, chance in [0, 1] that a reset flies `scenario`   |
 | `control_interval_s` | 0.1          | time a command is held [s], in (0, 5], a whole number of physics steps |
 | `n_beads`            | 100          | tether beads, integer in [2, 2000] (replaces the scenario's)        |
 | `force_max_lbf`      | 1000         | brake force of `a = 1` [lbf], in (0, 1e5]                           |
@@ -159,7 +160,7 @@ PRIVILEGED_SCALES = {
 """Scales of the privileged entries (6-9)."""
 PRIVILEGED_HIGH = np.full(4, 100.0)
 ARGUMENTS = (
-    "scenario", "randomize", "ranges", "control_interval_s", "n_beads", "force_max_lbf", "rate_max_fps",
+    "scenario", "randomize", "ranges", "design_point_fraction", "control_interval_s", "n_beads", "force_max_lbf", "rate_max_fps",
     "taper_range", "action", "passive_law", "observation", "objective", "render_mode",
 )
 """The constructor's arguments (see the module docstring's Arguments table)."""
@@ -178,6 +179,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         *,
         randomize: bool = False,
         ranges: ScenarioRanges | None = None,
+        design_point_fraction: float = 0.0,
         control_interval_s: float = 0.1,
         n_beads: int = 100,
         force_max_lbf: float = 1000.0,
@@ -199,6 +201,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"randomize must be True or False, got {randomize!r}")
         if ranges is not None and not isinstance(ranges, ScenarioRanges):
             raise ValueError(f"ranges must be a ScenarioRanges, got {ranges!r}")
+        check_range("design_point_fraction", design_point_fraction, 0.0, 1.0)
         check_range("control_interval_s", control_interval_s, 0.0, 5.0, low_open=True)
         if isinstance(n_beads, bool) or not isinstance(n_beads, int) or not 2 <= n_beads <= 2000:
             raise ValueError(f"n_beads must be an integer in [2, 2000], got {n_beads!r}")
@@ -226,6 +229,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
         self.randomize = randomize
         self.ranges = ranges if ranges is not None else ScenarioRanges()
+        self.design_point_fraction = float(design_point_fraction)
         self.control_interval_s = float(control_interval_s)
         self.n_beads = n_beads
         self.force_max_lbf = float(force_max_lbf)
@@ -280,7 +284,9 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             if not isinstance(pinned, Scenario):
                 raise ValueError(f"options['scenario'] must be a Scenario, got {pinned!r}")
             self.scenario = pinned.replace(n_beads=self.n_beads)
-        elif self.randomize:
+        elif self.randomize and not (
+            self.design_point_fraction > 0.0 and self.np_random.random() < self.design_point_fraction
+        ):
             self.scenario = self.ranges.sample(self.np_random, self.base_scenario)
         else:
             self.scenario = self.base_scenario
