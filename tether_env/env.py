@@ -160,8 +160,8 @@ PRIVILEGED_SCALES = {
 """Scales of the privileged entries (6-9)."""
 PRIVILEGED_HIGH = np.full(4, 100.0)
 ARGUMENTS = (
-    "scenario", "randomize", "ranges", "design_point_fraction", "control_interval_s", "n_beads", "force_max_lbf", "rate_max_fps",
-    "taper_range", "action", "passive_law", "observation", "objective", "render_mode",
+    "scenario", "randomize", "ranges", "design_point_fraction", "control_interval_s", "n_beads", "force_max_lbf",
+    "rate_max_fps", "taper_range", "action", "passive_law", "observation", "objective", "render_mode",
 )
 """The constructor's arguments (see the module docstring's Arguments table)."""
 TERMS = ("accel", "steady", "load", "miss")
