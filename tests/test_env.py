@@ -854,3 +854,18 @@ def test_taper_range_sets_the_reach_of_the_taper_action():
     for bad in (1.0, 0.5, 101.0, float("nan")):
         with pytest.raises(ValueError, match="taper_range"):
             gym.make("TetherReel-v0", n_beads=10, action="taper", passive_law="taper", taper_range=bad)
+
+
+def test_design_point_fraction_mixes_the_base_scenario_into_random_resets():
+    mixed = gym.make("TetherReelRandom-v0", n_beads=10, design_point_fraction=0.5)
+    pinned = sum(mixed.reset(seed=i)[0] is not None and mixed.unwrapped.scenario == Scenario(n_beads=10)
+                 for i in range(60))
+    assert 15 < pinned < 45
+    plain, zero = gym.make("TetherReelRandom-v0", n_beads=10), gym.make("TetherReelRandom-v0", n_beads=10,
+                                                                        design_point_fraction=0.0)
+    for i in range(5):  # no draw is spent at 0: the same scenarios as without the argument
+        plain.reset(seed=i)
+        zero.reset(seed=i)
+        assert plain.unwrapped.scenario == zero.unwrapped.scenario
+    with pytest.raises(ValueError, match="design_point_fraction"):
+        gym.make("TetherReelRandom-v0", n_beads=10, design_point_fraction=1.5)
