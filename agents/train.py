@@ -32,6 +32,7 @@ import argparse
 import json
 import os
 import shlex
+import signal
 import subprocess
 import sys
 import time
@@ -214,6 +215,26 @@ def make_callbacks(run_dir: Path, config: dict[str, Any], eval_freq: int, save_f
     return [EpisodeObjectiveLogger(), checkpoint, evaluation]
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def close_envs(venv: Any, *, interrupted: bool) -> None:
+    """Close the training envs; after an interrupt, stop their worker processes instead.
+
+    An interrupt can land while the vector env waits for its workers' step results, and
+    a graceful close would then wait for a reply that was already consumed.
+    """
+    if not interrupted:
+        venv.close()
+        return
+    inner = venv
+    while hasattr(inner, "venv"):  # VecNormalize and other wrappers
+        inner = inner.venv
+    for process in getattr(inner, "processes", []):
+        process.terminate()
+
+
 def save_model(model: Any, path: Path) -> None:
     """Save a model and, beside it, its normalisation statistics (``<stem>.vecnormalize.pkl``)."""
     model.save(str(path))
@@ -263,7 +284,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Train (see the module docstring). Returns 0, or 130 after Ctrl-C (checkpoint saved)."""
+    """Train (see the module docstring). Returns 0, or 130 after Ctrl-C or SIGTERM (checkpoint saved)."""
     args = build_parser().parse_args(argv)
     argv_list = list(argv) if argv is not None else sys.argv[1:]
     overrides = parse_pairs(args.hyperparams, "--hyperparams")
@@ -336,6 +357,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     callbacks = make_callbacks(run_dir, config, args.eval_freq, args.save_freq, args.eval_episodes)
     remaining = n_timesteps - model.num_timesteps
     status = 0
+    # Ctrl-C, and a scheduler's SIGTERM, stop the run with a checkpoint (a shell that starts a
+    # job in the background leaves SIGINT ignored, so the handlers are set here)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _interrupt)
     t0 = time.perf_counter()
     try:
         if remaining > 0:
@@ -351,7 +376,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     config.update({"trained_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1),
                    "finished": status == 0, "cpu_count": os.cpu_count()})
     (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
-    venv.close()
+    close_envs(venv, interrupted=status != 0)
     print(f"{'finished' if status == 0 else 'stopped'} at {model.num_timesteps} steps in {wall:.0f} s; "
           f"checkpoint {path}", flush=True)
     return status

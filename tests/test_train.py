@@ -166,3 +166,28 @@ def test_the_same_seed_gives_the_same_training_run(tmp_path):
     assert params[0].keys() == params[1].keys()
     for key in params[0]:
         assert torch.equal(params[0][key], params[1][key]), key
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stop", ["sigterm", "sigint_from_a_background_job"])
+def test_a_stopped_run_saves_a_checkpoint(tmp_path, stop):
+    """SIGTERM (a scheduler) and Ctrl-C in a run started with SIGINT ignored (a shell's background job) both stop
+    the run with a checkpoint."""
+    sig = signal.SIGTERM if stop == "sigterm" else signal.SIGINT
+
+    def ignore_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    args = ["--algo", "ppo", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "0", "--save-freq", "64",
+            "-n", "100000", "-f", str(tmp_path)]
+    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--no-progress-bar", *args], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ignore_sigint)
+    checkpoints = tmp_path / "ppo" / "TetherReel-v0_1" / "checkpoints"
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(checkpoints.glob("rl_model_*_steps.zip")):
+        time.sleep(0.5)
+    os.kill(proc.pid, sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-3000:]
+    config = json.loads((tmp_path / "ppo" / "TetherReel-v0_1" / "config.json").read_text())
+    assert (checkpoints / f"rl_model_{config['trained_timesteps']}_steps.zip").is_file()
