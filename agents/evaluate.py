@@ -127,11 +127,14 @@ def summarize(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def make_policy(spec: str | Policy, env: gym.Env, *, passive: bool = False) -> tuple[Policy, dict[str, Any]]:
+def make_policy(
+    spec: str | Policy, env: gym.Env | None = None, *, passive: bool = False
+) -> tuple[Policy, dict[str, Any]]:
     """A policy from a specification (see the module docstring) and the env arguments it needs.
 
-    Returns the policy and extra env keyword arguments (``passive_law`` with ``passive``,
-    the saved env arguments of a trained model).
+    A fixed law takes its action scaling from ``env`` (the defaults without one). Returns
+    the policy and extra env keyword arguments (``passive_law`` with ``passive``, the saved
+    env arguments of a trained model).
     """
     if not isinstance(spec, str):
         return spec, {}
@@ -143,7 +146,7 @@ def make_policy(spec: str | Policy, env: gym.Env, *, passive: bool = False) -> t
         return load_trained(spec)
     law = law_from_spec(spec)
     if passive:
-        return NoCommandPolicy(), {"passive_law": law}  # rebuilt for the env in evaluate()
+        return NoCommandPolicy(env), {"passive_law": law}
     return LawPolicy(law, env=env), {}
 
 
@@ -184,9 +187,7 @@ def evaluate(
     """
     if episodes < 1 and scenarios is None:
         raise ValueError(f"episodes must be at least 1, got {episodes}")
-    probe = gym.make(env_id, **(env_kwargs or {}))
-    pol, extra = make_policy(policy, probe, passive=passive)
-    probe.close()
+    pol, extra = make_policy(policy, passive=passive)  # the env's arguments may depend on the policy
     kwargs = {**extra, **(env_kwargs or {})}
     env = gym.make(env_id, **kwargs)
     if isinstance(pol, LawPolicy):  # the law's action scaling must be the env's
