@@ -191,6 +191,3 @@ class TaperPolicy(LawPolicy):
     def __init__(self, law: ReelLaw | None = None, *, r1: float = 60.0, r2: float = 250.0, **kwargs: Any) -> None:
         super().__init__(law if law is not None else TaperedRateLimit(r1, r2), **kwargs)
 
-
-POLICIES: dict[str, type[LawPolicy]] = {"none": NoBrakePolicy, "lrm": LRMPolicy, "llm": LLMPolicy, "taper": TaperPolicy}
-"""Baseline policy classes by law name."""

@@ -38,8 +38,8 @@ class EpisodeObjectiveLogger(BaseCallback):
                 self.logger.record_mean("episode/log10_J", math.log10(max(metrics["objective_J"], 1e-300)))
                 for key in LOGGED_METRICS:
                     self.logger.record_mean(f"episode/{key}", metrics[key])
-            if "diverged" in info and (metrics is not None or info["diverged"]):
-                self.logger.record_mean("episode/diverged", float(info["diverged"]))
+            if metrics is not None or info.get("diverged"):  # an episode ended
+                self.logger.record_mean("episode/diverged", float(info.get("diverged", False)))
         return True
 
 

@@ -58,11 +58,6 @@ EVAL_SEED = 10_000
 
 
 # -- configuration -------------------------------------------------------------------------
-def parse_value(text: str) -> Any:
-    """A command-line value read as YAML (numbers, booleans, lists, dicts)."""
-    return yaml.safe_load(text)
-
-
 def parse_pairs(items: Sequence[str] | None, flag: str) -> dict[str, Any]:
     """``key:value`` pairs (values as YAML), or one YAML file path, into a dict."""
     out: dict[str, Any] = {}
@@ -76,7 +71,7 @@ def parse_pairs(items: Sequence[str] | None, flag: str) -> dict[str, Any]:
         key, sep, value = item.partition(":")
         if not sep or not key:
             raise ValueError(f"{flag} expects key:value pairs or a YAML file, got {item!r}")
-        out[key] = parse_value(value)
+        out[key] = yaml.safe_load(value)  # numbers, booleans, lists, dicts
     return out
 
 
