@@ -12,20 +12,14 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from tether_env.env import DIVERGED_J
 from tether_env.params import Scenario
 
-from .evaluate import evaluate, run_episode, summarize
+from .evaluate import episode_J, evaluate, run_episode, summarize
 from .trained import TrainedPolicy
 
 LOGGED_METRICS = ("objective_J", "J_accel", "J_steady", "J_load", "J_miss", "max_tension_lbf",
                   "max_follower_accel_g", "t_steady_s", "miss_distance_ft")
 """Metrics logged to TensorBoard."""
-
-
-def episode_objectives(episodes: Sequence[dict[str, Any]]) -> list[float]:
-    """J of each episode, :data:`~tether_env.env.DIVERGED_J` for a diverged one."""
-    return [e["metrics"]["objective_J"] if e["metrics"] is not None else DIVERGED_J for e in episodes]
 
 
 class EpisodeObjectiveLogger(BaseCallback):
@@ -103,7 +97,7 @@ class ObjectiveEvaluation(BaseCallback):
         kwargs = {k: v for k, v in self.env_kwargs.items() if k not in ("passive_law", "action")}
         for spec in self.baseline_specs:
             out = evaluate(spec, self.env_id, env_kwargs=kwargs, passive=True, scenarios=self.scenarios, seed=self.seed)
-            self.baselines[spec] = {"summary": out["summary"], "objective_J": episode_objectives(out["episodes"])}
+            self.baselines[spec] = {"summary": out["summary"], "objective_J": [episode_J(e) for e in out["episodes"]]}
 
     def evaluate_model(self) -> tuple[dict[str, Any], list[float]]:
         """The current model (deterministic) on the evaluation set: summary and each episode's J."""
@@ -111,7 +105,7 @@ class ObjectiveEvaluation(BaseCallback):
         obs_rms = venv.obs_rms if venv is not None and venv.norm_obs else None
         policy = TrainedPolicy(self.model, obs_rms, venv.clip_obs if venv is not None else 10.0)
         episodes = [run_episode(self.env, policy, seed=self.seed + i, scenario=s) for i, s in enumerate(self.scenarios)]
-        return summarize(episodes), episode_objectives(episodes)
+        return summarize(episodes), [episode_J(e) for e in episodes]
 
     def _on_step(self) -> bool:
         if self.eval_freq <= 0 or self.num_timesteps - self.last_eval < self.eval_freq:

@@ -32,6 +32,7 @@ import numpy as np
 
 import tether_env  # noqa: F401  (registers the envs)
 from tether_env.design import law_from_spec
+from tether_env.env import DIVERGED_J
 from tether_env.params import Scenario
 
 from .baselines import LawPolicy, NoCommandPolicy
@@ -103,6 +104,12 @@ def run_episode(
         "return": total,
         "steps": steps,
     }
+
+
+def episode_J(episode: dict[str, Any]) -> float:
+    """An episode's J, :data:`~tether_env.env.DIVERGED_J` if it has no metrics (diverged or truncated)."""
+    metrics = episode["metrics"]
+    return float(metrics["objective_J"]) if metrics is not None else DIVERGED_J
 
 
 def summarize(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:

@@ -68,7 +68,7 @@ import tether_env  # noqa: F401  (registers the envs, in every worker too)
 from tether_env.env import DIVERGED_J
 from tether_env.params import Scenario, ScenarioRanges
 
-from .evaluate import SUMMARY_KEYS, evaluate
+from .evaluate import SUMMARY_KEYS, episode_J, evaluate
 from .test_set import HELD_OUT_SIZE, load_test_set
 
 METRICS = SUMMARY_KEYS
@@ -253,12 +253,6 @@ def fly_all(
     for (p, _), episodes in zip(tasks, results, strict=True):
         out[p].extend(episodes)
     return out
-
-
-def episode_J(episode: dict[str, Any]) -> float:
-    """An episode's J, :data:`~tether_env.env.DIVERGED_J` if it has no metrics."""
-    metrics = episode["metrics"]
-    return float(metrics["objective_J"]) if metrics is not None else DIVERGED_J
 
 
 def episode_row(episode: dict[str, Any]) -> dict[str, Any]:
