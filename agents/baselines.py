@@ -34,13 +34,14 @@ class NoCommandPolicy:
     """Commands nothing: the env then flies its ``passive_law`` exactly.
 
     The action is the env's ``neutral_action`` (-1 in the ``"brake"`` mode, 0 in the
-    ``"taper"`` mode); -1 without an env.
+    ``"taper"`` mode, (0, 1) in the ``"taper_spring"`` mode); -1 without an env.
     """
 
     name = "no-command"
 
     def __init__(self, env: gym.Env | None = None) -> None:
-        self.action = float(env.unwrapped.neutral_action[0]) if env is not None else -1.0  # type: ignore[attr-defined]
+        neutral = env.unwrapped.neutral_action if env is not None else [-1.0]  # type: ignore[attr-defined]
+        self.action = np.asarray(neutral, dtype=np.float32)
 
     def predict(
         self,
@@ -49,10 +50,11 @@ class NoCommandPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> PredictResult:
-        """Action -1 for every observation (single or batched)."""
+        """The neutral action for every observation (single or batched)."""
         obs = np.asarray(observation)
-        shape = (1,) if obs.ndim == 1 else (obs.shape[0], 1)
-        return np.full(shape, self.action, dtype=np.float32), state
+        if obs.ndim == 1:
+            return self.action.copy(), state
+        return np.tile(self.action, (obs.shape[0], 1)), state
 
 
 class LawPolicy:
@@ -99,7 +101,8 @@ class LawPolicy:
             rate_max_fps = base.rate_max_fps  # type: ignore[attr-defined]
             tether_length_ft = base.base_scenario.tether.length_ft  # type: ignore[attr-defined]
         if action not in ("brake", "rate", "taper"):
-            raise ValueError(f"action must be 'brake', 'rate' or 'taper', got {action!r}")
+            raise ValueError(f"action must be 'brake', 'rate' or 'taper', got {action!r} (in the 'taper_spring' "
+                             "mode fly a fixed law as the env's passive law)")
         if action == "rate" and not isinstance(law, (NoBrake, LRM, TaperedRateLimit)):
             raise ValueError(f"{type(law).__name__} has no rate limit to command in the 'rate' action mode")
         if action == "taper" and (self.taper_reference is None or not isinstance(law, TaperedRateLimit)):

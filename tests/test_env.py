@@ -869,3 +869,51 @@ def test_design_point_fraction_mixes_the_base_scenario_into_random_resets():
         assert plain.unwrapped.scenario == zero.unwrapped.scenario
     with pytest.raises(ValueError, match="design_point_fraction"):
         gym.make("TetherReelRandom-v0", n_beads=10, design_point_fraction=1.5)
+
+
+def _fly_constant(env: gym.Env, action: list[float], scenario: Scenario) -> dict:
+    env.reset(options={"scenario": scenario})
+    while True:
+        _, _, terminated, truncated, info = env.step(np.array(action, dtype=np.float32))
+        if terminated or truncated:
+            return info["metrics"]
+
+
+def test_taper_spring_mode_engages_the_spring_and_flies_each_law_exactly():
+    taper, llm = load_design("taper", "distribution"), load_design("llm", "design_point")
+    env = gym.make("TetherReel-v0", n_beads=20, action="taper_spring",
+                   passive_law="taper:distribution+llm:design_point", taper_range=8.0)
+    base = env.unwrapped
+    assert base.action_space.shape == (2,)
+    assert base.neutral_action.tolist() == [0.0, 1.0]
+    assert base.spring_gain_from_action(np.array([0.0, 0.3])) == pytest.approx(llm.r1)
+    assert base.spring_gain_from_action(np.array([0.0, -0.3])) == 0.0
+    assert base.command_from_action(np.array([1.0, -1.0])) == pytest.approx(8.0 * taper.r1)
+    sc = Scenario(n_beads=20)
+    # disengaged: the plain taper; engaged: the hybrid law, both as simulate flies them
+    for action, law in (([0.0, -1.0], taper), ([0.0, 1.0], taper.with_spring(llm))):
+        direct = tether_env.simulate(law, sc).metrics
+        flown = _fly_constant(env, action, sc)
+        for key, value in direct.items():
+            assert flown[key] == pytest.approx(value, rel=1e-9, abs=1e-12), (action, key)
+    for bad in ([0.0], [0.0, 0.0, 0.0], [0.0, float("nan")]):
+        with pytest.raises(ValueError, match="action"):
+            base.command_from_action(np.array(bad))
+    with pytest.raises(ValueError, match="spring"):
+        gym.make("TetherReel-v0", n_beads=10, action="taper_spring", passive_law="taper:distribution")
+    with pytest.raises(ValueError, match="taper_spring"):
+        gym.make("TetherReel-v0", n_beads=10, action="taper", passive_law="taper").unwrapped.spring_gain_from_action(
+            np.zeros(1))
+
+
+def test_taper_spring_mode_passes_the_env_checkers():
+    pytest.importorskip("stable_baselines3")
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    env = gym.make("TetherReelRandom-v0", n_beads=10, action="taper_spring", observation="privileged",
+                   passive_law="taper:distribution+llm:design_point")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check(env.unwrapped)
+        sb3_check(env)

@@ -14,14 +14,16 @@ draws drop speed, mass ratio, drag ratio and tether stiffness at every reset fro
 ``ranges`` (:class:`~tether_env.params.ScenarioRanges`).
 
 ## Action Space
-``Box(-1, 1, (1,), float32)``. An action ``a`` is clipped to [-1, 1], then mapped in one
-place (:meth:`TetherReelEnv.command_from_action`) to a command, with ``u = (a + 1) / 2``:
+``Box(-1, 1, (1,), float32)`` (``(2,)`` in the ``"taper_spring"`` mode). An action ``a`` is
+clipped to [-1, 1], then mapped in one place (:meth:`TetherReelEnv.command_from_action`) to a
+command, with ``u = (a + 1) / 2``:
 
 | mode      | command                                   | range                          |
 |-----------|-------------------------------------------|--------------------------------|
 | `"brake"` | brake force ``u * force_max_lbf`` [lbf]   | 0 to 1000 lbf by default       |
 | `"rate"`  | pay-out rate limit ``u * rate_max_fps``   | 0 to 500 ft/s by default       |
 | `"taper"` | taper deceleration ``R1 * taper_range**a`` | R1 / 4 to 4 R1 by default [ft/s^2] |
+| `"taper_spring"` | ``a[0]`` as in `"taper"`; spring engaged iff ``a[1] > 0`` | its gain, or 0 [lbf/ft] |
 
 ``force_max_lbf`` (1000 lbf) exceeds the largest force the paper's laws apply at the
 design point (LRM 421 lbf, LLM 173 lbf). In the ``"rate"`` mode a clutch with the LRM's
@@ -35,9 +37,14 @@ In the ``"rate"`` mode the command replaces the passive law's rate cap. The ``"t
 mode needs a tapered rate limit as the passive law (``"taper"`` or ``"taper:NAME"``): the
 action scales its deceleration R1 by ``taper_range**a`` (4 by default), so ``a = 0``
 flies the passive law exactly and a policy learns only how to adapt its braking
-strength; its cap R2 and final rate stay. The action that leaves the passive law as it
-is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brake"`` mode and 0 in the
-``"taper"`` mode (in the ``"rate"`` mode, +1 gives the highest limit).
+strength; its cap R2 and final rate stay. The ``"taper_spring"`` mode needs a taper with an
+LLM spring beside its clutch (``"taper:distribution+llm:design_point"``): ``a[0]`` scales
+the deceleration and ``a[1]`` engages (``> 0``) or releases the spring, whose gain and start
+stay as designed (:meth:`TetherReelEnv.spring_gain_from_action`): a policy can fly the
+taper alone, the spring alone (taper loosened) or both. The action that leaves the
+passive law as it is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brake"`` mode,
+0 in the ``"taper"`` mode and (0, 1) in the ``"taper_spring"`` mode (in the ``"rate"``
+mode, +1 gives the highest limit).
 
 ## Observation Space
 ``Box(float32)``, each entry a physical quantity over a fixed scale, clipped to the
@@ -100,8 +107,8 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `n_beads`            | 100          | tether beads, integer in [2, 2000] (replaces the scenario's)        |
 | `force_max_lbf`      | 1000         | brake force of `a = 1` [lbf], in (0, 1e5]                           |
 | `rate_max_fps`       | 500          | rate limit of `a = 1` in the `"rate"` mode [ft/s], in (0, 5000]     |
-| `taper_range`        | 4            | taper deceleration factor of `a = 1` (`"taper"` mode), in (1, 100]  |
-| `action`             | `"brake"`    | `"brake"`, `"rate"` or `"taper"`                                    |
+| `taper_range`        | 4            | taper deceleration factor of `a = 1` (`"taper"` modes), in (1, 100] |
+| `action`             | `"brake"`    | `"brake"`, `"rate"`, `"taper"` or `"taper_spring"`                  |
 | `passive_law`        | `"none"`     | law acting at every physics step (see Action Space)                |
 | `observation`        | `"sensor"`   | `"sensor"` or `"privileged"`                                        |
 | `objective`          | paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
@@ -135,7 +142,7 @@ from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 DIVERGED_J = 1e6
 """Objective charged to a diverged episode (through ``reward_diverged``)."""
 
-ACTION_MODES = ("brake", "rate", "taper")
+ACTION_MODES = ("brake", "rate", "taper", "taper_spring")
 """The env's action modes (see the module docstring)."""
 TAPER_ACTION_RANGE = 4.0
 """Default ``taper_range``: in the ``"taper"`` mode action +-1 multiplies or divides the passive taper's
@@ -222,9 +229,12 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"passive_law: {err}") from None
         if isinstance(self.passive_law, CommandedBrake):
             raise ValueError("passive_law must be a passive law, not a CommandedBrake")
-        if action == "taper" and not isinstance(self.passive_law, TaperedRateLimit):
-            raise ValueError(f"action='taper' needs a tapered rate limit as passive_law ('taper' or 'taper:NAME'), "
+        if action in ("taper", "taper_spring") and not isinstance(self.passive_law, TaperedRateLimit):
+            raise ValueError(f"action={action!r} needs a tapered rate limit as passive_law ('taper' or 'taper:NAME'), "
                              f"got {passive_law!r}")
+        if action == "taper_spring" and not getattr(self.passive_law, "spring_gain_lbf_ft", 0.0) > 0.0:
+            raise ValueError("action='taper_spring' needs a taper with an LLM spring as passive_law "
+                             f"(e.g. 'taper:distribution+llm:design_point'), got {passive_law!r}")
 
         self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
         self.randomize = randomize
@@ -241,7 +251,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.law = CommandedBrake(passive=self.passive_law, commanded_rate_limit=action == "rate")
 
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._n_actions = 2 if action == "taper_spring" else 1
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self._n_actions,), dtype=np.float32)
         high = SENSOR_HIGH if observation == "sensor" else np.concatenate([SENSOR_HIGH, PRIVILEGED_HIGH])
         self._obs_low = np.zeros_like(high)
         self._obs_high = high
@@ -309,22 +320,38 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
 
         Clips to [-1, 1]; raises ``ValueError`` on NaN or infinite actions.
         """
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.size != 1:
-            raise ValueError(f"action must hold one number, got shape {np.shape(action)}")
-        if not np.isfinite(a[0]):
-            raise ValueError(f"action must be finite, got {a[0]!r}")
+        a = self._checked_action(action)
         u = 0.5 * (float(np.clip(a[0], -1.0, 1.0)) + 1.0)
-        if self.action_mode == "taper":
+        if self.action_mode in ("taper", "taper_spring"):
             assert isinstance(self.passive_law, TaperedRateLimit)
             return self.passive_law.r1 * self.taper_range ** float(np.clip(a[0], -1.0, 1.0))
         return u * (self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps)
 
+    def spring_gain_from_action(self, action: np.ndarray) -> float:
+        """The LLM spring's gain [lbf/ft] in the ``"taper_spring"`` mode: the passive law's if ``a[1] > 0``, else 0."""
+        if self.action_mode != "taper_spring":
+            raise ValueError(f"spring_gain_from_action needs action='taper_spring', not {self.action_mode!r}")
+        a = self._checked_action(action)
+        assert isinstance(self.passive_law, TaperedRateLimit)
+        return self.passive_law.spring_gain_lbf_ft if a[1] > 0.0 else 0.0
+
+    def _checked_action(self, action: np.ndarray) -> np.ndarray:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.size != self._n_actions:
+            raise ValueError(f"action must hold {self._n_actions} number(s), got shape {np.shape(action)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite, got {a.tolist()!r}")
+        return a
+
     @property
     def neutral_action(self) -> np.ndarray:
-        """The action that commands nothing: -1 (no force), +1 (the highest rate limit) or 0 (the passive taper)."""
-        value = {"brake": -1.0, "rate": 1.0, "taper": 0.0}[self.action_mode]
-        return np.array([value], dtype=np.float32)
+        """The action that leaves the passive law as it is.
+
+        -1 (no force), +1 (the highest rate limit), 0 (the passive taper) or (0, 1) (the
+        passive taper with its spring engaged).
+        """
+        value = {"brake": [-1.0], "rate": [1.0], "taper": [0.0], "taper_spring": [0.0, 1.0]}[self.action_mode]
+        return np.array(value, dtype=np.float32)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the command over one control interval (or to impact once the line is out)."""
@@ -340,6 +367,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             sim.set_rate_limit(command)
         else:
             sim.set_taper_deceleration(command)
+            if self.action_mode == "taper_spring":
+                sim.set_spring_gain(self.spring_gain_from_action(action))
         diverged = False
         final: dict[str, float] | None = None
         try:
