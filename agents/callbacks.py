@@ -37,6 +37,10 @@ class EpisodeObjectiveLogger(BaseCallback):
         return True
 
 
+DESIGN_POINT_REFERENCE = "llm:design_point"
+"""The fixed law the agent's J at the design point is logged beside: the LLM designed there."""
+
+
 class ObjectiveEvaluation(BaseCallback):
     """Every ``eval_freq`` steps: fly a fixed, seeded set of scenarios and keep the best model.
 
@@ -44,6 +48,9 @@ class ObjectiveEvaluation(BaseCallback):
     mean J on the same scenarios and the agent's win rate against each, writes
     ``evaluations.json`` in the run folder and saves ``best_model.zip`` (by mean J, a
     diverged episode counting :data:`~tether_env.env.DIVERGED_J`) with its statistics.
+    For a randomised env it also flies the design point (the env's base scenario) and
+    logs its J (``eval/design_point_J``) beside the LLM designed there
+    (:data:`DESIGN_POINT_REFERENCE`); the best model is still chosen on the random set.
 
     Parameters
     ----------
@@ -61,6 +68,9 @@ class ObjectiveEvaluation(BaseCallback):
         Fixed laws (specifications of :mod:`agents.evaluate`) flown as passive laws beside the agent.
     save_best : callable
         ``save_best(model, path)`` saves a model with its statistics.
+    resume : bool
+        Continue the run folder's ``evaluations.json``: its history is kept and a model
+        is saved as the best only if it beats every earlier evaluation.
     """
 
     def __init__(
@@ -74,6 +84,7 @@ class ObjectiveEvaluation(BaseCallback):
         seed: int,
         baselines: Sequence[str],
         save_best: Callable[[Any, Path], None],
+        resume: bool = False,
     ) -> None:
         super().__init__()
         self.env_id, self.env_kwargs, self.run_dir = env_id, dict(env_kwargs), run_dir
@@ -87,25 +98,44 @@ class ObjectiveEvaluation(BaseCallback):
             ]
         else:
             self.scenarios = [base.base_scenario]  # type: ignore[attr-defined]
+        self.design_point: Scenario | None = base.base_scenario if base.randomize else None  # type: ignore[attr-defined]
+        self.design_point_reference: float | None = None
         self.baseline_specs = tuple(baselines)
         self.baselines: dict[str, dict[str, Any]] = {}
         self.best = math.inf
         self.history: list[dict[str, Any]] = []
         self.last_eval = 0
+        record = run_dir / "evaluations.json"
+        if resume and record.is_file():
+            self.history = json.loads(record.read_text())["evaluations"]
+            self.best = min((e["objective_J_mean"] for e in self.history), default=math.inf)
 
     def _fly_baselines(self) -> None:
         kwargs = {k: v for k, v in self.env_kwargs.items() if k not in ("passive_law", "action")}
         for spec in self.baseline_specs:
             out = evaluate(spec, self.env_id, env_kwargs=kwargs, passive=True, scenarios=self.scenarios, seed=self.seed)
             self.baselines[spec] = {"summary": out["summary"], "objective_J": [episode_J(e) for e in out["episodes"]]}
+        if self.design_point is not None:
+            out = evaluate(DESIGN_POINT_REFERENCE, self.env_id, env_kwargs=kwargs, passive=True,
+                           scenarios=[self.design_point], seed=self.seed)
+            self.design_point_reference = episode_J(out["episodes"][0])
+
+    def _policy(self) -> TrainedPolicy:
+        venv = self.model.get_vec_normalize_env()
+        obs_rms = venv.obs_rms if venv is not None and venv.norm_obs else None
+        return TrainedPolicy(self.model, obs_rms, venv.clip_obs if venv is not None else 10.0)
 
     def evaluate_model(self) -> tuple[dict[str, Any], list[float]]:
         """The current model (deterministic) on the evaluation set: summary and each episode's J."""
-        venv = self.model.get_vec_normalize_env()
-        obs_rms = venv.obs_rms if venv is not None and venv.norm_obs else None
-        policy = TrainedPolicy(self.model, obs_rms, venv.clip_obs if venv is not None else 10.0)
+        policy = self._policy()
         episodes = [run_episode(self.env, policy, seed=self.seed + i, scenario=s) for i, s in enumerate(self.scenarios)]
         return summarize(episodes), [episode_J(e) for e in episodes]
+
+    def evaluate_design_point(self) -> float | None:
+        """The current model's J at the design point (None for a fixed-scenario env)."""
+        if self.design_point is None:
+            return None
+        return episode_J(run_episode(self.env, self._policy(), seed=self.seed, scenario=self.design_point))
 
     def _on_step(self) -> bool:
         if self.eval_freq <= 0 or self.num_timesteps - self.last_eval < self.eval_freq:
@@ -126,14 +156,22 @@ class ObjectiveEvaluation(BaseCallback):
             self.logger.record(f"eval/baseline_{name}_J_mean", float(np.mean(base["objective_J"])))
             wins[spec] = float(np.mean([a < b for a, b in zip(js, base["objective_J"], strict=True)]))
             self.logger.record(f"eval/win_rate_vs_{name}", wins[spec])
+        design_point_j = self.evaluate_design_point()
+        if design_point_j is not None:
+            self.logger.record("eval/design_point_J", design_point_j)
         self.history.append({"timesteps": self.num_timesteps, "objective_J_mean": mean_j, "objective_J": js,
-                             "win_rate": wins, "summary": summary})
-        record = {"baselines": self.baselines, "evaluations": self.history}
+                             "win_rate": wins, "summary": summary, "design_point_J": design_point_j})
+        record = {"baselines": self.baselines, "design_point_reference": {DESIGN_POINT_REFERENCE:
+                                                                          self.design_point_reference},
+                  "evaluations": self.history}
         (self.run_dir / "evaluations.json").write_text(json.dumps(record, indent=1) + "\n")
         if mean_j < self.best:
             self.best = mean_j
             self.save_best(self.model, self.run_dir / "best_model.zip")
         baseline_text = ", ".join(f"{s} {np.mean(b['objective_J']):.4g}" for s, b in self.baselines.items())
+        if design_point_j is not None:
+            baseline_text += (f"; design point J {design_point_j:.4g} ({DESIGN_POINT_REFERENCE} "
+                              f"{self.design_point_reference:.4g})")
         print(f"eval at {self.num_timesteps} steps: mean J {mean_j:.4g} (best {self.best:.4g}); {baseline_text}",
               flush=True)
         return True

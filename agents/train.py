@@ -205,7 +205,7 @@ def make_callbacks(run_dir: Path, config: dict[str, Any], eval_freq: int, save_f
     )
     evaluation = ObjectiveEvaluation(
         config["env"], config["env_kwargs"], run_dir, eval_freq=eval_freq, n_scenarios=eval_episodes,
-        seed=EVAL_SEED, baselines=BASELINES, save_best=save_model,
+        seed=EVAL_SEED, baselines=BASELINES, save_best=save_model, resume=config["resumed_from"] is not None,
     )
     return [EpisodeObjectiveLogger(), checkpoint, evaluation]
 

@@ -191,3 +191,47 @@ def test_a_stopped_run_saves_a_checkpoint(tmp_path, stop):
     assert proc.returncode == 130, err[-3000:]
     config = json.loads((tmp_path / "ppo" / "TetherReel-v0_1" / "config.json").read_text())
     assert (checkpoints / f"rl_model_{config['trained_timesteps']}_steps.zip").is_file()
+
+
+def test_a_resumed_evaluation_keeps_the_history_and_the_best_so_far(tmp_path):
+    from agents.callbacks import ObjectiveEvaluation
+
+    earlier = [{"timesteps": 100, "objective_J_mean": 0.5}, {"timesteps": 200, "objective_J_mean": 0.3}]
+    (tmp_path / "evaluations.json").write_text(json.dumps({"baselines": {}, "evaluations": earlier}))
+
+    def make(resume):
+        return ObjectiveEvaluation("TetherReel-v0", SMALL_KWARGS, tmp_path, eval_freq=100, n_scenarios=1, seed=0,
+                                   baselines=(), save_best=lambda model, path: None, resume=resume)
+
+    resumed = make(True)
+    assert resumed.best == 0.3 and resumed.history == earlier
+    fresh = make(False)  # a new run folder starts its own record
+    assert fresh.best == math.inf and fresh.history == []
+
+
+def test_the_evaluation_of_a_randomised_env_also_flies_the_design_point(tmp_path):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from agents.callbacks import DESIGN_POINT_REFERENCE, ObjectiveEvaluation
+    from agents.evaluate import evaluate
+
+    kwargs = {"n_beads": 10, "action": "taper", "passive_law": "taper:distribution"}
+    from stable_baselines3.common.logger import configure
+
+    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("TetherReelRandom-v0", **kwargs)]), n_steps=64, seed=0)
+    model.set_logger(configure(None, []))
+    saved = []
+    callback = ObjectiveEvaluation("TetherReelRandom-v0", kwargs, tmp_path, eval_freq=1, n_scenarios=2, seed=0,
+                                   baselines=("taper:distribution",), save_best=lambda m, path: saved.append(path))
+    callback.init_callback(model)
+    model.num_timesteps = 10
+    callback.on_step()
+    entry = callback.history[-1]
+    direct = evaluate(model, "TetherReel-v0", episodes=1, env_kwargs=kwargs)  # a policy, flown at the design point
+    assert entry["design_point_J"] == pytest.approx(direct["summary"]["objective_J"]["mean"], rel=1e-9)
+    record = json.loads((tmp_path / "evaluations.json").read_text())
+    reference = evaluate(DESIGN_POINT_REFERENCE, "TetherReel-v0", episodes=1, env_kwargs={"n_beads": 10}, passive=True)
+    assert record["design_point_reference"][DESIGN_POINT_REFERENCE] == pytest.approx(
+        reference["summary"]["objective_J"]["mean"], rel=1e-9)
+    assert saved == [tmp_path / "best_model.zip"]
