@@ -16,7 +16,10 @@ Every policy flies the same scenarios:
     ratio 2, EA 62,500 lbf), as in the paper's Figs. 11-22, past the training ranges:
     drop speed 300-1000 ft/s (linear), mass ratio 0.0025-0.08 (log-spaced), drag ratio 1-6
     (linear) and stiffness 0.25-4 times 62,500 lbf (log-spaced), ``--points`` values each;
-(b) the first ``--held-out`` scenarios of the held-out test set (:mod:`agents.test_set`).
+(b) the first ``--held-out`` scenarios of the held-out test set (:mod:`agents.test_set`);
+(c) the design point itself and its neighbourhood: each condition alone moved by
+    :data:`NEIGHBOURHOOD_STEPS` (-10 % to +10 %), where a law designed at the point shows
+    how sharp its optimum is.
 
 Episodes run through :func:`agents.evaluate.evaluate` with pinned scenarios, in a process
 pool of ``--jobs`` workers over (policy, chunk of scenarios) tasks (in this process with
@@ -30,10 +33,13 @@ DIR receives:
   ``stiffness_factor``): peak load, peak follower acceleration, time to steady state and J
   against the axis value, the training range shaded and the design point dashed;
 - ``held_out_J.png``: each policy's sorted J over the held-out set (a performance profile);
+- ``design_point.csv``: one row per policy and scenario of (c) (``condition`` and
+  ``step`` empty at the design point itself);
 - ``summary.md`` and ``summary.json``: per policy on the held-out set, the mean, median,
   90th percentile and worst J; mean and 90th percentile of peak load, peak follower
   acceleration, time to steady state and miss distance; diverged episodes; and the win rate
-  against each fixed-law policy (the fraction of scenarios with a lower J).
+  against each fixed-law policy (the fraction of scenarios with a lower J); and per policy
+  its J at the design point and the mean, median and worst J over its neighbourhood.
 
 An episode without metrics (diverged, or truncated before impact) counts as
 J = :data:`tether_env.env.DIVERGED_J` (1e6) in the J statistics, win rates and ``objective_J``
@@ -79,6 +85,8 @@ PROFILE_METRICS = ("max_tension_lbf", "max_follower_accel_g", "t_steady_s", "mis
 """Metrics summarised by their mean and 90th percentile in the summary."""
 DESIGN_POINT = Scenario()
 """The paper's design point: 500 ft/s, mass ratio 0.01, drag ratio 2, EA 62,500 lbf."""
+NEIGHBOURHOOD_STEPS = (-0.10, -0.05, -0.02, 0.02, 0.05, 0.10)
+"""Relative moves of one condition at a time around the design point, part (c)."""
 CHUNK_SIZE = 20
 """Most scenarios in one worker task."""
 
@@ -144,6 +152,47 @@ class PolicyEntry:
     def passive(self) -> bool:
         """True for a fixed law, flown as the env's passive law."""
         return not self.trained
+
+
+def neighbourhood(base: Scenario = DESIGN_POINT) -> list[tuple[str, float, Scenario]]:
+    """Part (c) without the point itself: ``(condition, relative step, scenario)``.
+
+    Each condition of :data:`CONDITIONS` moved alone by each of :data:`NEIGHBOURHOOD_STEPS`.
+    """
+    return [(name, step, base.replace(**{name: getattr(base, name) * (1.0 + step)}))
+            for name in CONDITIONS for step in NEIGHBOURHOOD_STEPS]
+
+
+def summarize_design_point(policies: Sequence[PolicyEntry], at_point: Sequence[dict[str, Any]],
+                           around: Sequence[Sequence[dict[str, Any]]]) -> dict[str, Any]:
+    """Per policy: J at the design point, and the mean, median and worst J over its neighbourhood.
+
+    Parameters
+    ----------
+    policies : sequence of PolicyEntry
+        The policies.
+    at_point : sequence of dict
+        ``at_point[p]``: policy ``p``'s episode at the design point.
+    around : sequence of sequence of dict
+        ``around[p][k]``: policy ``p`` on the ``k``-th scenario of :func:`neighbourhood`.
+    """
+    out: dict[str, Any] = {}
+    for policy, point, eps in zip(policies, at_point, around, strict=True):
+        out[policy.label] = {"J": episode_J(point),
+                             "neighbourhood": _stats([episode_J(e) for e in eps], ("mean", "median", "worst"))}
+    return out
+
+
+def design_point_markdown(summary: dict[str, Any]) -> str:
+    """:func:`summarize_design_point`'s result as a Markdown table."""
+    steps = ", ".join(f"{100 * s:+g} %" for s in NEIGHBOURHOOD_STEPS)
+    lines = [f"Design point, and its neighbourhood: each condition alone moved by {steps} "
+             f"({len(CONDITIONS) * len(NEIGHBOURHOOD_STEPS)} scenarios).", "",
+             "| policy | J at the design point | neighbourhood mean J | median J | worst J |", "|---|---|---|---|---|"]
+    for label, s in summary.items():
+        n = s["neighbourhood"]
+        lines.append(f"| `{label}` | {_fmt(s['J'])} | {_fmt(n['mean'])} | {_fmt(n['median'])} | {_fmt(n['worst'])} |")
+    return "\n".join(lines) + "\n"
 
 
 def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
@@ -526,15 +575,18 @@ def robustness(
     base = DESIGN_POINT.replace(n_beads=n_beads)
     sweep = [(axis, value) for axis in AXES for value in axis.values(points)]
     tests = load_test_set(n_beads)[:held_out]
-    cases = [axis.scenario(value, base) for axis, value in sweep] + tests
+    near = neighbourhood(base)
+    cases = [axis.scenario(value, base) for axis, value in sweep] + tests + [base] + [c[2] for c in near]
     if verbose:
-        print(f"{len(entries)} policies x {len(cases)} scenarios ({len(sweep)} on the axes, {len(tests)} held out), "
-              f"{n_beads} beads, {jobs} jobs", flush=True)
+        print(f"{len(entries)} policies x {len(cases)} scenarios ({len(sweep)} on the axes, {len(tests)} held out, "
+              f"{1 + len(near)} at and around the design point), {n_beads} beads, {jobs} jobs", flush=True)
     t0 = time.perf_counter()
     flown = fly_all(entries, cases, n_beads=n_beads, jobs=jobs, env_id=env_id)
     wall = time.perf_counter() - t0
     on_axes = [eps[:len(sweep)] for eps in flown]
-    on_tests = [eps[len(sweep):] for eps in flown]
+    on_tests = [eps[len(sweep):len(sweep) + len(tests)] for eps in flown]
+    at_point = [eps[len(sweep) + len(tests)] for eps in flown]
+    around = [eps[len(sweep) + len(tests) + 1:] for eps in flown]
 
     metric_fields = [*METRICS, "diverged"]
     axis_rows = []
@@ -549,6 +601,12 @@ def robustness(
             test_rows.append({"policy": policy.label, "scenario": i,
                               **{k: float(episode["scenario"][k]) for k in CONDITIONS}, **episode_row(episode)})
     write_csv(out / "held_out.csv", test_rows, ["policy", "scenario", *CONDITIONS, *metric_fields])
+    point_rows = []
+    for policy, point, eps in zip(entries, at_point, around, strict=True):
+        for (name, step), episode in zip([(None, None)] + [c[:2] for c in near], [point, *eps], strict=True):
+            point_rows.append({"policy": policy.label, "condition": name, "step": step,
+                               **{k: float(episode["scenario"][k]) for k in CONDITIONS}, **episode_row(episode)})
+    write_csv(out / "design_point.csv", point_rows, ["policy", "condition", "step", *CONDITIONS, *metric_fields])
 
     for axis in AXES:
         idx = [k for k, (a, _) in enumerate(sweep) if a is axis]
@@ -557,7 +615,8 @@ def robustness(
     plot_profile(entries, on_tests, out / "held_out_J.png")
 
     per_policy = summarize_held_out(entries, on_tests)
-    table = summary_markdown(per_policy, len(tests))
+    per_policy_point = summarize_design_point(entries, at_point, around)
+    table = summary_markdown(per_policy, len(tests)) + "\n" + design_point_markdown(per_policy_point)
     summary = {
         "command": "python -m agents.robustness",
         "env_id": env_id,
@@ -570,9 +629,10 @@ def robustness(
         "axes": {a.name: {"values": a.values(points), "training_range": list(a.training), "design": a.design}
                  for a in AXES},
         "policies": per_policy,
+        "design_point": {"neighbourhood_steps": list(NEIGHBOURHOOD_STEPS), "policies": per_policy_point},
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "summary.md").write_text(f"# Robustness: held-out summary\n\n{table}")
+    (out / "summary.md").write_text(f"# Robustness: held-out set and design point\n\n{table}")
     if verbose:
         print(table)
         print(f"flown in {wall:.1f} s; wrote {out}", flush=True)

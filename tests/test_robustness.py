@@ -106,7 +106,7 @@ def tiny_run(tmp_path_factory):
 
 
 def test_cli_writes_every_file(tiny_run):
-    names = {"axes.csv", "held_out.csv", "held_out_J.png", "summary.md", "summary.json",
+    names = {"axes.csv", "held_out.csv", "design_point.csv", "held_out_J.png", "summary.md", "summary.json",
              *(f"axis_{a.name}.png" for a in rb.AXES)}
     assert names <= {p.name for p in tiny_run.iterdir()}
     for name in names:
@@ -159,6 +159,25 @@ def test_same_metrics_as_simulate(tiny_run):
     metrics = te.simulate("none", te.Scenario(n_beads=10, drag_ratio=float(axes[-1]["value"]))).metrics
     assert float(axes[-1]["value"]) == 6.0
     assert float(axes[-1]["objective_J"]) == pytest.approx(metrics["objective_J"], rel=1e-9)
+
+
+def test_design_point_and_its_neighbourhood(tiny_run):
+    rows = read_csv(tiny_run / "design_point.csv")
+    near = rb.neighbourhood()
+    assert len(near) == len(rb.CONDITIONS) * len(rb.NEIGHBOURHOOD_STEPS) == 24
+    assert len(rows) == 3 * (1 + len(near))
+    llm = [r for r in rows if r["policy"] == "llm:design_point"]
+    assert llm[0]["condition"] == "" and llm[0]["step"] == ""
+    law = law_from_spec("llm:design_point")
+    for row, scenario in ((llm[0], te.Scenario(n_beads=10)), (llm[1], near[0][2].replace(n_beads=10))):
+        assert float(row["objective_J"]) == pytest.approx(te.simulate(law, scenario).metrics["objective_J"], rel=1e-9)
+    assert llm[1]["condition"] == "drop_speed_fps" and float(llm[1]["step"]) == -0.10
+    assert float(llm[1]["drop_speed_fps"]) == pytest.approx(450.0)
+    summary = json.loads((tiny_run / "summary.json").read_text())["design_point"]
+    entry = summary["policies"]["llm:design_point"]
+    assert entry["J"] == float(llm[0]["objective_J"])
+    assert entry["neighbourhood"]["worst"] == max(float(r["objective_J"]) for r in llm[1:])
+    assert "| `llm:design_point` |" in (tiny_run / "summary.md").read_text().split("Design point")[1]
 
 
 def test_pool_gives_the_same_results_in_order():
