@@ -268,7 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-params", "--hyperparams", nargs="*", default=None,
                    help="override hyperparameters: key:value pairs (values as YAML) or a YAML file")
     p.add_argument("-f", "--log-folder", type=Path, default=Path("logs"), help="runs go to <folder>/<algo>/<env>_<n>/")
-    p.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every this many steps (<= 0: never)")
+    p.add_argument("--eval-freq", type=int, default=20_000,
+                   help="evaluate every this many steps (<= 0: never; default 20000)")
     p.add_argument("--eval-episodes", type=int, default=20, help="scenarios of the fixed evaluation set")
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every this many steps (<= 0: only at the end)")
     p.add_argument("--resume", type=Path, default=None, help="continue from this checkpoint .zip to --n-timesteps")
