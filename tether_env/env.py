@@ -320,11 +320,11 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
 
         Clips to [-1, 1]; raises ``ValueError`` on NaN or infinite actions.
         """
-        a = self._checked_action(action)
-        u = 0.5 * (float(np.clip(a[0], -1.0, 1.0)) + 1.0)
+        a0 = float(np.clip(self._checked_action(action)[0], -1.0, 1.0))
         if self.action_mode in ("taper", "taper_spring"):
             assert isinstance(self.passive_law, TaperedRateLimit)
-            return self.passive_law.r1 * self.taper_range ** float(np.clip(a[0], -1.0, 1.0))
+            return self.passive_law.r1 * self.taper_range**a0
+        u = 0.5 * (a0 + 1.0)
         return u * (self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps)
 
     def spring_gain_from_action(self, action: np.ndarray) -> float:
