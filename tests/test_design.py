@@ -45,7 +45,7 @@ def test_command_line_saves_json(tmp_path, monkeypatch, capsys):
     module = importlib.import_module("tether_env.design")  # the module; tether_env.design is the function
 
     # keep the smoke test cheap: design on the small line
-    monkeypatch.setattr(module, "design_scenarios", lambda name: [SMALL])
+    monkeypatch.setattr(module, "design_scenarios", lambda name, base=None: [SMALL])
     path = tmp_path / "d.json"
     assert main(["--law", "lrm", "--json", str(path), "--max-evaluations", "6"]) == 0
     data = json.loads(path.read_text())
@@ -54,6 +54,15 @@ def test_command_line_saves_json(tmp_path, monkeypatch, capsys):
     assert data["command"].startswith("python -m tether_env.design --law lrm")
     assert data["objective_J"] <= data["initial_J"]
     assert "R1 =" in capsys.readouterr().out
+
+
+def test_command_line_designs_at_the_given_bead_count(tmp_path):
+    path = tmp_path / "d.json"
+    assert main(["--law", "llm", "--n-beads", "8", "--json", str(path), "--max-evaluations", "4"]) == 0
+    data = json.loads(path.read_text())
+    assert data["n_beads"] == 8
+    direct = te.simulate(te.LLM(r1=data["r1"], r2=data["r2"]), te.Scenario(n_beads=8))
+    assert data["objective_J"] == pytest.approx(direct.metrics["objective_J"], rel=1e-9)
 
 
 def test_named_design_scenarios():

@@ -238,14 +238,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="scenarios to design for (see the module docstring)")
     parser.add_argument("--json", type=Path, default=None, help="where to save the design (default: design_<law>.json)")
     parser.add_argument("--max-evaluations", type=int, default=200, help="simulation budget of the simplex")
+    parser.add_argument("--n-beads", type=int, default=None,
+                        help="beads of the tether in every design scenario (default: the scenario's, 100)")
     parser.add_argument("--verbose", action="store_true", help="print every evaluation")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    cases = design_scenarios(args.at)
+    base = Scenario() if args.n_beads is None else Scenario().replace(n_beads=args.n_beads)
+    cases = design_scenarios(args.at, base)
     result = design(args.law, scenarios=cases, max_evaluations=args.max_evaluations, verbose=args.verbose)
     out = result.to_json()
     out["design"] = args.at
     out["n_scenarios"] = len(cases)
+    out["n_beads"] = cases[0].n_beads
     out["wall_time_s"] = round(time.perf_counter() - t0, 1)
     out["command"] = " ".join(["python -m tether_env.design", *(argv if argv is not None else sys.argv[1:])])
     print(f"{args.law.upper()} designed: R1 = {out['r1']:.6g}, R2 = {out['r2']:.6g}, "
