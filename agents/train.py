@@ -5,8 +5,9 @@ The flags follow the RL Zoo's names. Hyperparameters come from
 (``key:value`` pairs, values read as YAML, or the path of a YAML file). Besides the
 algorithm's own arguments the YAML may hold ``n_timesteps``, ``policy``, ``n_envs``,
 ``normalize`` (``true`` or VecNormalize's arguments), ``env_wrapper`` (a reward transform
-of :mod:`tether_env.wrappers`) and ``env_kwargs``; learning rates may be ``lin_<value>``
-(linear decay to zero).
+of :mod:`tether_env.wrappers`), ``env_kwargs`` and ``action_bias_init`` (the action an
+on-policy Gaussian policy starts from, :func:`set_action_bias`); learning rates may be
+``lin_<value>`` (linear decay to zero).
 
 A run writes to ``<log-folder>/<algo>/<env>_<n>/``:
 
@@ -49,7 +50,7 @@ import tether_env  # noqa: F401  (registers the envs)
 from .trained import ALGORITHMS, algorithm_class
 
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
-SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "env_kwargs")
+SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "env_kwargs", "action_bias_init")
 """Hyperparameter keys read by this script rather than passed to the algorithm."""
 BASELINES = ("llm:distribution", "lrm:distribution", "taper:distribution")
 """Fixed laws evaluated beside the agent (flown as passive laws), on the same scenarios."""
@@ -253,6 +254,64 @@ def save_checkpoint(model: Any, run_dir: Path) -> Path:
     return path
 
 
+def set_action_bias(model: Any, bias: Sequence[float]) -> None:
+    """Start an on-policy Gaussian policy's mean action at ``bias`` (the action net's bias; its weights stay).
+
+    The policy then begins its exploration around that action: the ``action_bias_init``
+    hyperparameter (PPO, A2C and RecurrentPPO).
+    """
+    import torch
+
+    action_net = getattr(model.policy, "action_net", None)
+    if not isinstance(action_net, torch.nn.Linear):
+        raise ValueError(f"action_bias_init needs an on-policy Gaussian policy (ppo, a2c, recurrentppo), "
+                         f"not {type(model).__name__}")
+    values = torch.as_tensor([float(b) for b in bias], dtype=action_net.bias.dtype)
+    if values.shape != action_net.bias.shape:
+        raise ValueError(f"action_bias_init must have {action_net.bias.numel()} values (one per action), "
+                         f"got {list(bias)}")
+    with torch.no_grad():
+        action_net.bias.copy_(values)
+
+
+def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], normalize: Any,
+                       args: argparse.Namespace, run_dir: Path) -> tuple[Any, Any]:
+    """A trained model to train further in a new run (``-i/--trained-agent``, as in the RL Zoo).
+
+    Its normalisation statistics (found as :func:`agents.trained.load_trained` finds them)
+    keep updating; the algorithm's hyperparameters are the current ones except the
+    network's (``policy_kwargs``), which stay the model's, but a ``log_std_init`` there
+    resets its exploration noise (the log standard deviation of every action).
+    """
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from .trained import _sibling
+
+    if not path.is_file():
+        raise SystemExit(f"--trained-agent: no model at {path}")
+    if normalize:
+        stats = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl")
+        if stats is None:
+            raise SystemExit(f"--trained-agent: normalisation statistics missing beside {path}")
+        venv = VecNormalize.load(str(stats), venv)
+        venv.training = True
+    kwargs = algorithm_kwargs(params)
+    policy_kwargs = kwargs.pop("policy_kwargs", None) or {}
+    model = cls.load(str(path), env=venv, device=args.device, seed=args.seed, tensorboard_log=str(run_dir),
+                     verbose=args.verbose, **kwargs)
+    model.set_random_seed(args.seed)  # the envs and the action space, as a new model's constructor does
+    if "log_std_init" in policy_kwargs:
+        import torch
+
+        log_std = getattr(model.policy, "log_std", None)
+        if not isinstance(log_std, torch.nn.Parameter):
+            raise ValueError(f"log_std_init with --trained-agent needs a policy with a state-independent "
+                             f"log_std (ppo, a2c, recurrentppo), not {type(model).__name__}")
+        with torch.no_grad():
+            log_std.fill_(float(policy_kwargs["log_std_init"]))
+    return model, venv
+
+
 # -- command line ------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     """The command line, with the RL Zoo's flag names."""
@@ -273,6 +332,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-episodes", type=int, default=20, help="scenarios of the fixed evaluation set")
     p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every this many steps (<= 0: only at the end)")
     p.add_argument("--resume", type=Path, default=None, help="continue from this checkpoint .zip to --n-timesteps")
+    p.add_argument("-i", "--trained-agent", type=Path, default=None,
+                   help="start from this trained model .zip (and its statistics) in a new run folder")
     p.add_argument("--device", default="cpu", help="torch device: cpu, cuda or auto")
     p.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs and tests)")
     p.add_argument("-v", "--verbose", type=int, default=0, help="SB3 verbosity (0, 1 or 2)")
@@ -292,6 +353,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     wrapper = params.get("env_wrapper")
     normalize = params.get("normalize", False)
 
+    if args.resume is not None and args.trained_agent is not None:
+        raise SystemExit("--resume and --trained-agent exclude each other: resume continues a run, "
+                         "--trained-agent starts a new one")
     if args.resume is not None:
         resume = args.resume.resolve()
         if not resume.is_file():
@@ -320,6 +384,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "git_revision": git_revision(),
         "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
         "resumed_from": str(args.resume) if args.resume is not None else None,
+        "trained_agent": str(args.trained_agent) if args.trained_agent is not None else None,
     }
     (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
     print(f"run folder: {run_dir}", flush=True)
@@ -343,6 +408,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                        .replace(".zip", ".pkl"))
         if buffer.is_file() and hasattr(model, "load_replay_buffer"):
             model.load_replay_buffer(str(buffer))
+    elif args.trained_agent is not None:
+        model, venv = load_trained_agent(cls, args.trained_agent, venv, params, normalize, args, run_dir)
     else:
         if normalize:
             normalize_kwargs: dict[str, Any] = {"norm_reward": False}
@@ -350,8 +417,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             venv = VecNormalize(venv, **normalize_kwargs)
         model = cls(params.get("policy", "MlpPolicy"), venv, seed=args.seed, device=args.device,
                     tensorboard_log=str(run_dir), verbose=args.verbose, **algorithm_kwargs(params))
+        if params.get("action_bias_init") is not None:
+            set_action_bias(model, params["action_bias_init"])
     callbacks = make_callbacks(run_dir, config, args.eval_freq, args.save_freq, args.eval_episodes)
-    remaining = n_timesteps - model.num_timesteps
+    remaining = n_timesteps - (model.num_timesteps if args.resume is not None else 0)
     status = 0
     # Ctrl-C, and a scheduler's SIGTERM, stop the run with a checkpoint (a shell that starts a
     # job in the background leaves SIGINT ignored, so the handlers are set here)

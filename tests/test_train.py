@@ -235,3 +235,57 @@ def test_the_evaluation_of_a_randomised_env_also_flies_the_design_point(tmp_path
     assert record["design_point_reference"][DESIGN_POINT_REFERENCE] == pytest.approx(
         reference["summary"]["objective_J"]["mean"], rel=1e-9)
     assert saved == [tmp_path / "best_model.zip"]
+
+
+def test_action_bias_init_starts_the_policy_mean_at_the_given_action():
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from agents.train import set_action_bias
+
+    kwargs = {"n_beads": 10, "action": "taper_spring", "passive_law": "taper:distribution+llm:design_point"}
+    venv = DummyVecEnv([lambda: gym.make("TetherReelRandom-v0", **kwargs)])
+    model = PPO("MlpPolicy", venv, n_steps=64, seed=0)
+    set_action_bias(model, [1.5, 1.0])
+    obs = venv.reset()
+    mean, _ = model.predict(obs, deterministic=True)  # clipped to the action space
+    # the action net starts with weights of gain 0.01, so the mean sits near the bias
+    assert mean[0, 0] == pytest.approx(1.0) and mean[0, 1] == pytest.approx(1.0, abs=0.05)
+    with pytest.raises(ValueError, match="action_bias_init must have 2 values"):
+        set_action_bias(model, [1.0])
+    with pytest.raises(ValueError, match="on-policy Gaussian policy"):
+        set_action_bias(SAC("MlpPolicy", venv, buffer_size=100, seed=0), [1.0, 1.0])
+
+
+@pytest.mark.slow
+def test_a_trained_agent_trains_on_in_a_new_run_with_its_statistics(tmp_path):
+    """``-i/--trained-agent``: a new run folder, the model's weights and statistics, the step count from zero."""
+    args = ["--algo", "ppo", *SMALL_ENV, "--eval-freq", "0", "-f", str(tmp_path)]
+    out = train([*args, "-n", "128", "--hyperparams", *TINY["ppo"]])
+    assert out.returncode == 0, out.stderr[-3000:]
+    first = tmp_path / "ppo" / "TetherReel-v0_1"
+    out = train([*args, "-n", "128", "-i", str(first / "final_model.zip"),
+                 "--hyperparams", *TINY["ppo"], "policy_kwargs:{log_std_init: -3.0}", "learning_rate:0.0"])
+    assert out.returncode == 0, out.stderr[-3000:]
+    second = tmp_path / "ppo" / "TetherReel-v0_2"
+    config = json.loads((second / "config.json").read_text())
+    assert config["trained_agent"] == str(first / "final_model.zip") and config["finished"]
+    assert config["trained_timesteps"] == 128  # counted from zero in the new run
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    def load_stats(path):
+        return VecNormalize.load(str(path), DummyVecEnv([lambda: gym.make("TetherReel-v0", **SMALL_KWARGS)]))
+
+    before = load_stats(first / "final_model.vecnormalize.pkl")
+    after = load_stats(second / "final_model.vecnormalize.pkl")
+    # went on from the model's statistics (128 steps, and the observation of each reset)
+    assert before.obs_rms.count + 128 <= after.obs_rms.count <= before.obs_rms.count + 128 + 4
+    old, new = PPO.load(first / "final_model.zip"), PPO.load(second / "final_model.zip")
+    assert np.allclose(new.policy.log_std.detach().numpy(), -3.0)  # reset, and not trained at a zero rate
+    for name, value in old.policy.state_dict().items():  # the weights are the model's
+        if name != "log_std":
+            assert np.array_equal(value.numpy(), new.policy.state_dict()[name].numpy()), name
+    both = train([*args, "-n", "128", "-i", str(first / "final_model.zip"), "--resume", str(first / "final_model.zip")])
+    assert both.returncode != 0 and "exclude each other" in both.stderr
