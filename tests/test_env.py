@@ -917,3 +917,75 @@ def test_taper_spring_mode_passes_the_env_checkers():
         warnings.simplefilter("error")
         gym_check(env.unwrapped)
         sb3_check(env)
+
+
+def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_episode():
+    taper, llm = load_design("taper", "distribution"), load_design("llm", "design_point")
+    env = gym.make("TetherReelRandom-v0", n_beads=20, action="taper_spring_select", observation="privileged",
+                   passive_law="taper:distribution+llm:design_point", taper_range=8.0)
+    base = env.unwrapped
+    assert base.action_space.shape == (3,) and base.observation_space.shape == (11,)
+    assert base.neutral_action.tolist() == [0.0, 1.0, -1.0]
+    rng = np.random.default_rng(0)
+    for seed in (0, 1):
+        obs, _ = env.reset(seed=seed)
+        scenario = base.scenario
+        assert base.spring_alone is None and obs[-1] == 0.0
+        # the spring alone, selected by the first action: every later action is ignored
+        k = 0
+        while True:
+            select = 1.0 if k == 0 else float(rng.uniform(-1.0, 1.0))
+            obs, _, terminated, truncated, info = env.step(
+                np.array([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), select], dtype=np.float32))
+            assert base.spring_alone is True and obs[-1] == 1.0
+            k += 1
+            if terminated or truncated:
+                break
+        direct = tether_env.simulate(llm, scenario).metrics
+        for key, value in direct.items():
+            assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), ("llm", key)
+        # the taper selected: the taper_spring mode's actions, here the plain taper; a later a[2] is ignored
+        env.reset(seed=seed)
+        k = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(np.array([0.0, -1.0, -1.0 if k == 0 else 1.0],
+                                                                    dtype=np.float32))
+            assert base.spring_alone is False and obs[-1] == 0.0
+            k += 1
+            if terminated or truncated:
+                break
+        direct = tether_env.simulate(taper, scenario).metrics
+        for key, value in direct.items():
+            assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), ("taper", key)
+    with pytest.raises(ValueError, match="action must hold 3"):
+        base.command_from_action(np.zeros(2))
+    with pytest.raises(ValueError, match="spring"):
+        gym.make("TetherReel-v0", n_beads=10, action="taper_spring_select", passive_law="taper:distribution")
+
+
+def test_taper_spring_select_mode_passes_the_env_checkers():
+    pytest.importorskip("stable_baselines3")
+    from gymnasium.utils.env_checker import check_env as gym_check
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    for observation in ("sensor", "privileged"):
+        env = gym.make("TetherReelRandom-v0", n_beads=10, action="taper_spring_select", observation=observation,
+                       passive_law="taper:distribution+llm:design_point")
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            gym_check(env.unwrapped)
+            sb3_check(env)
+
+
+def test_the_clutch_gain_is_set_only_on_a_taper_and_within_its_range():
+    import importlib
+
+    from tether_env.laws import CommandedBrake
+
+    deployment = importlib.import_module("tether_env.simulate").Deployment  # tether_env.simulate is the function
+    with pytest.raises(ValueError, match="set_clutch_gain"):
+        deployment(Scenario(n_beads=10), "none").set_clutch_gain(0.0)
+    sim = deployment(Scenario(n_beads=10), CommandedBrake(passive=load_design("taper", "distribution")))
+    with pytest.raises(ValueError, match="gain_lbf_fps2"):
+        sim.set_clutch_gain(-1.0)
+    sim.set_clutch_gain(0.0)  # released

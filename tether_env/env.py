@@ -14,7 +14,8 @@ draws drop speed, mass ratio, drag ratio and tether stiffness at every reset fro
 ``ranges`` (:class:`~tether_env.params.ScenarioRanges`).
 
 ## Action Space
-``Box(-1, 1, (1,), float32)`` (``(2,)`` in the ``"taper_spring"`` mode). An action ``a`` is
+``Box(-1, 1, (1,), float32)`` (``(2,)`` in the ``"taper_spring"`` mode, ``(3,)`` in the
+``"taper_spring_select"`` mode). An action ``a`` is
 clipped to [-1, 1], then mapped in one place (:meth:`TetherReelEnv.command_from_action`) to a
 command, with ``u = (a + 1) / 2``:
 
@@ -24,6 +25,7 @@ command, with ``u = (a + 1) / 2``:
 | `"rate"`  | pay-out rate limit ``u * rate_max_fps``   | 0 to 500 ft/s by default       |
 | `"taper"` | taper deceleration ``R1 * taper_range**a`` | R1 / 4 to 4 R1 by default [ft/s^2] |
 | `"taper_spring"` | ``a[0]`` as in `"taper"`; spring engaged iff ``a[1] > 0`` | its gain, or 0 [lbf/ft] |
+| `"taper_spring_select"` | first action: spring alone iff ``a[2] > 0``; else as `"taper_spring"` | for the episode |
 
 ``force_max_lbf`` (1000 lbf) exceeds the largest force the paper's laws apply at the
 design point (LRM 421 lbf, LLM 173 lbf). In the ``"rate"`` mode a clutch with the LRM's
@@ -46,6 +48,14 @@ passive law as it is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brak
 0 in the ``"taper"`` mode and (0, 1) in the ``"taper_spring"`` mode (in the ``"rate"``
 mode, +1 gives the highest limit).
 
+The ``"taper_spring_select"`` mode adds a choice made once, at release: if the first
+action's ``a[2] > 0`` the clutch is released and the spring alone acts for the whole
+episode (the LLM designed into it, exactly; every later action is ignored), otherwise the
+episode flies as in the ``"taper_spring"`` mode (and every later ``a[2]`` is ignored). The
+choice is one action, so a policy can learn it from the drop's conditions; a choice made
+step by step would take a run of consistent actions to show its worth. Its neutral
+action is (0, 1, -1), the passive law; :attr:`TetherReelEnv.spring_alone` holds the choice.
+
 ## Observation Space
 ``Box(float32)``, each entry a physical quantity over a fixed scale, clipped to the
 space's bounds:
@@ -61,7 +71,8 @@ space's bounds:
 
 With ``observation="privileged"`` four more entries give the scenario: drop speed
 (1000 ft/s), mass ratio (0.05), drag ratio (5) and tether stiffness (62,500 lbf),
-bounds [0, 100].
+bounds [0, 100]. In the ``"taper_spring_select"`` mode a last entry is 1 once the spring
+alone was selected, else 0, bounds [0, 1].
 
 ## Rewards
 The objective J of Eqs. 15-16 (:func:`tether_env.metrics.objective`) is the sum of four
@@ -108,7 +119,7 @@ episode's metrics with the keys of :func:`tether_env.simulate`.
 | `force_max_lbf`      | 1000         | brake force of `a = 1` [lbf], in (0, 1e5]                           |
 | `rate_max_fps`       | 500          | rate limit of `a = 1` in the `"rate"` mode [ft/s], in (0, 5000]     |
 | `taper_range`        | 4            | taper deceleration factor of `a = 1` (`"taper"` modes), in (1, 100] |
-| `action`             | `"brake"`    | `"brake"`, `"rate"`, `"taper"` or `"taper_spring"`                  |
+| `action`             | `"brake"`    | `"brake"`, `"rate"`, `"taper"`, `"taper_spring"` or `"taper_spring_select"` |
 | `passive_law`        | `"none"`     | law acting at every physics step (see Action Space)                |
 | `observation`        | `"sensor"`   | `"sensor"` or `"privileged"`                                        |
 | `objective`          | paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
@@ -142,8 +153,12 @@ from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 DIVERGED_J = 1e6
 """Objective charged to a diverged episode (through ``reward_diverged``)."""
 
-ACTION_MODES = ("brake", "rate", "taper", "taper_spring")
+ACTION_MODES = ("brake", "rate", "taper", "taper_spring", "taper_spring_select")
 """The env's action modes (see the module docstring)."""
+TAPER_MODES = ("taper", "taper_spring", "taper_spring_select")
+"""Action modes on a tapered rate limit."""
+SPRING_MODES = ("taper_spring", "taper_spring_select")
+"""Action modes that engage a taper's LLM spring."""
 TAPER_ACTION_RANGE = 4.0
 """Default ``taper_range``: in the ``"taper"`` mode action +-1 multiplies or divides the passive taper's
 deceleration by it [-]."""
@@ -229,11 +244,11 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"passive_law: {err}") from None
         if isinstance(self.passive_law, CommandedBrake):
             raise ValueError("passive_law must be a passive law, not a CommandedBrake")
-        if action in ("taper", "taper_spring") and not isinstance(self.passive_law, TaperedRateLimit):
+        if action in TAPER_MODES and not isinstance(self.passive_law, TaperedRateLimit):
             raise ValueError(f"action={action!r} needs a tapered rate limit as passive_law ('taper' or 'taper:NAME'), "
                              f"got {passive_law!r}")
-        if action == "taper_spring" and not getattr(self.passive_law, "spring_gain_lbf_ft", 0.0) > 0.0:
-            raise ValueError("action='taper_spring' needs a taper with an LLM spring as passive_law "
+        if action in SPRING_MODES and not getattr(self.passive_law, "spring_gain_lbf_ft", 0.0) > 0.0:
+            raise ValueError(f"action={action!r} needs a taper with an LLM spring as passive_law "
                              f"(e.g. 'taper:distribution+llm:design_point'), got {passive_law!r}")
 
         self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
@@ -251,9 +266,11 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.law = CommandedBrake(passive=self.passive_law, commanded_rate_limit=action == "rate")
 
-        self._n_actions = 2 if action == "taper_spring" else 1
+        self._n_actions = {"taper_spring": 2, "taper_spring_select": 3}.get(action, 1)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self._n_actions,), dtype=np.float32)
         high = SENSOR_HIGH if observation == "sensor" else np.concatenate([SENSOR_HIGH, PRIVILEGED_HIGH])
+        if action == "taper_spring_select":
+            high = np.concatenate([high, [1.0]])  # the device selected at release
         self._obs_low = np.zeros_like(high)
         self._obs_high = high
         self.observation_space = spaces.Box(self._obs_low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
@@ -263,6 +280,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self._done = False
         self._renderer: Any = None
         self._history: list[tuple[float, float, float]] = []
+        self.spring_alone: bool | None = None
+        """In the ``"taper_spring_select"`` mode, whether the spring alone was selected at release (None before)."""
 
     # -- the objective ---------------------------------------------------------------------
     @property
@@ -311,6 +330,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self._terms = self._running_terms(0.0, 0.0, 0.0, 0.0, self.scenario.tether.length_ft, 0.0)
         self._done = False
         self._history = [(0.0, 0.0, 0.0)]
+        self.spring_alone = None
         if self.render_mode == "human":
             self.render()
         return self._observation(), self._info({}, final=None)
@@ -321,16 +341,16 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         Clips to [-1, 1]; raises ``ValueError`` on NaN or infinite actions.
         """
         a0 = float(np.clip(self._checked_action(action)[0], -1.0, 1.0))
-        if self.action_mode in ("taper", "taper_spring"):
+        if self.action_mode in TAPER_MODES:
             assert isinstance(self.passive_law, TaperedRateLimit)
             return self.passive_law.r1 * self.taper_range**a0
         u = 0.5 * (a0 + 1.0)
         return u * (self.force_max_lbf if self.action_mode == "brake" else self.rate_max_fps)
 
     def spring_gain_from_action(self, action: np.ndarray) -> float:
-        """The LLM spring's gain [lbf/ft] in the ``"taper_spring"`` mode: the passive law's if ``a[1] > 0``, else 0."""
-        if self.action_mode != "taper_spring":
-            raise ValueError(f"spring_gain_from_action needs action='taper_spring', not {self.action_mode!r}")
+        """The LLM spring's gain [lbf/ft] in the spring modes: the passive law's if ``a[1] > 0``, else 0."""
+        if self.action_mode not in SPRING_MODES:
+            raise ValueError(f"spring_gain_from_action needs action in {list(SPRING_MODES)}, not {self.action_mode!r}")
         a = self._checked_action(action)
         assert isinstance(self.passive_law, TaperedRateLimit)
         return self.passive_law.spring_gain_lbf_ft if a[1] > 0.0 else 0.0
@@ -348,9 +368,10 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         """The action that leaves the passive law as it is.
 
         -1 (no force), +1 (the highest rate limit), 0 (the passive taper) or (0, 1) (the
-        passive taper with its spring engaged).
+        passive taper with its spring engaged; and the taper selected, (0, 1, -1)).
         """
-        value = {"brake": [-1.0], "rate": [1.0], "taper": [0.0], "taper_spring": [0.0, 1.0]}[self.action_mode]
+        value = {"brake": [-1.0], "rate": [1.0], "taper": [0.0], "taper_spring": [0.0, 1.0],
+                 "taper_spring_select": [0.0, 1.0, -1.0]}[self.action_mode]
         return np.array(value, dtype=np.float32)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
@@ -365,9 +386,16 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             sim.set_command(command)
         elif self.action_mode == "rate":
             sim.set_rate_limit(command)
-        else:
+        elif self.action_mode == "taper_spring_select" and self.spring_alone is None:
+            # the first action selects the device for the whole episode
+            self.spring_alone = bool(self._checked_action(action)[2] > 0.0)
+            if self.spring_alone:  # the clutch released: the LLM designed into the spring, exactly
+                assert isinstance(self.passive_law, TaperedRateLimit)
+                sim.set_clutch_gain(0.0)
+                sim.set_spring_gain(self.passive_law.spring_gain_lbf_ft)
+        if self.action_mode in TAPER_MODES and not self.spring_alone:
             sim.set_taper_deceleration(command)
-            if self.action_mode == "taper_spring":
+            if self.action_mode in SPRING_MODES:
                 sim.set_spring_gain(self.spring_gain_from_action(action))
         diverged = False
         final: dict[str, float] | None = None
@@ -430,6 +458,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
                 s.drag_ratio / PRIVILEGED_SCALES["drag_ratio"],
                 s.tether_stiffness_lbf / PRIVILEGED_SCALES["tether_stiffness"],
             ]
+        if self.action_mode == "taper_spring_select":
+            obs.append(1.0 if self.spring_alone else 0.0)
         out = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
         return np.clip(out, self._obs_low, self._obs_high).astype(np.float32)
 
