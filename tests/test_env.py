@@ -931,7 +931,7 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
         obs, _ = env.reset(seed=seed)
         scenario = base.scenario
         assert base.spring_alone is None and obs[-1] == 0.0
-        # the spring alone, selected by the first action: every later action is ignored
+        # the spring with the loosest taper, selected by the first action: every later action is ignored
         k = 0
         while True:
             select = 1.0 if k == 0 else float(rng.uniform(-1.0, 1.0))
@@ -941,9 +941,10 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
             k += 1
             if terminated or truncated:
                 break
-        direct = tether_env.simulate(llm, scenario).metrics
+        loosest = dataclasses.replace(taper, r1=8.0 * taper.r1).with_spring(llm)  # a = (1, 1) of the taper_spring mode
+        direct = tether_env.simulate(loosest, scenario).metrics
         for key, value in direct.items():
-            assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), ("llm", key)
+            assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), ("spring", key)
         # the taper selected: the taper_spring mode's actions, here the plain taper; a later a[2] is ignored
         env.reset(seed=seed)
         k = 0
@@ -957,6 +958,15 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
         direct = tether_env.simulate(taper, scenario).metrics
         for key, value in direct.items():
             assert info["metrics"][key] == pytest.approx(value, rel=1e-9, abs=1e-12), ("taper", key)
+    # at the design point, at 100 beads, that choice is the LLM designed there, exactly (the taper never binds)
+    fine = gym.make("TetherReel-v0", n_beads=100, action="taper_spring_select",
+                    passive_law="taper:distribution+llm:design_point", taper_range=8.0)
+    fine.reset()
+    info: dict = {}
+    while "metrics" not in info:
+        _, _, _, _, info = fine.step(np.array([-1.0, -1.0, 1.0], dtype=np.float32))
+    direct = tether_env.simulate(llm, Scenario()).metrics
+    assert info["metrics"]["objective_J"] == pytest.approx(direct["objective_J"], rel=1e-9)
     with pytest.raises(ValueError, match="action must hold 3"):
         base.command_from_action(np.zeros(2))
     with pytest.raises(ValueError, match="spring"):
@@ -975,17 +985,3 @@ def test_taper_spring_select_mode_passes_the_env_checkers():
             warnings.simplefilter("error")
             gym_check(env.unwrapped)
             sb3_check(env)
-
-
-def test_the_clutch_gain_is_set_only_on_a_taper_and_within_its_range():
-    import importlib
-
-    from tether_env.laws import CommandedBrake
-
-    deployment = importlib.import_module("tether_env.simulate").Deployment  # tether_env.simulate is the function
-    with pytest.raises(ValueError, match="set_clutch_gain"):
-        deployment(Scenario(n_beads=10), "none").set_clutch_gain(0.0)
-    sim = deployment(Scenario(n_beads=10), CommandedBrake(passive=load_design("taper", "distribution")))
-    with pytest.raises(ValueError, match="gain_lbf_fps2"):
-        sim.set_clutch_gain(-1.0)
-    sim.set_clutch_gain(0.0)  # released

@@ -25,7 +25,7 @@ command, with ``u = (a + 1) / 2``:
 | `"rate"`  | pay-out rate limit ``u * rate_max_fps``   | 0 to 500 ft/s by default       |
 | `"taper"` | taper deceleration ``R1 * taper_range**a`` | R1 / 4 to 4 R1 by default [ft/s^2] |
 | `"taper_spring"` | ``a[0]`` as in `"taper"`; spring engaged iff ``a[1] > 0`` | its gain, or 0 [lbf/ft] |
-| `"taper_spring_select"` | first action: spring alone iff ``a[2] > 0``; else as `"taper_spring"` | for the episode |
+| `"taper_spring_select"` | first action: (1, 1) held iff ``a[2] > 0``; else as `"taper_spring"` | for the episode |
 
 ``force_max_lbf`` (1000 lbf) exceeds the largest force the paper's laws apply at the
 design point (LRM 421 lbf, LLM 173 lbf). In the ``"rate"`` mode a clutch with the LRM's
@@ -49,12 +49,15 @@ passive law as it is, :attr:`TetherReelEnv.neutral_action`, is -1 in the ``"brak
 mode, +1 gives the highest limit).
 
 The ``"taper_spring_select"`` mode adds a choice made once, at release: if the first
-action's ``a[2] > 0`` the clutch is released and the spring alone acts for the whole
-episode (the LLM designed into it, exactly; every later action is ignored), otherwise the
-episode flies as in the ``"taper_spring"`` mode (and every later ``a[2]`` is ignored). The
-choice is one action, so a policy can learn it from the drop's conditions; a choice made
-step by step would take a run of consistent actions to show its worth. Its neutral
-action is (0, 1, -1), the passive law; :attr:`TetherReelEnv.spring_alone` holds the choice.
+action's ``a[2] > 0`` the spring is engaged and the taper set to its loosest
+(``a = (1, 1)`` of the ``"taper_spring"`` mode) for the whole episode, every later action
+ignored; otherwise the episode flies as in the ``"taper_spring"`` mode (every later
+``a[2]`` ignored). With ``"taper:distribution+llm:design_point"`` and ``taper_range=8``
+the first is, at the design point and 100 beads, the LLM designed there exactly (the
+loosened taper never binds), and elsewhere the LLM's spring with the taper as a safety net. The choice is one
+action, so a policy can learn it from the drop's conditions; the same choice made step by
+step would take a run of consistent actions to show its worth. The neutral action is
+(0, 1, -1), the passive law; :attr:`TetherReelEnv.spring_alone` holds the choice.
 
 ## Observation Space
 ``Box(float32)``, each entry a physical quantity over a fixed scale, clipped to the
@@ -72,7 +75,7 @@ space's bounds:
 With ``observation="privileged"`` four more entries give the scenario: drop speed
 (1000 ft/s), mass ratio (0.05), drag ratio (5) and tether stiffness (62,500 lbf),
 bounds [0, 100]. In the ``"taper_spring_select"`` mode a last entry is 1 once the spring
-alone was selected, else 0, bounds [0, 1].
+with the loosest taper was selected, else 0, bounds [0, 1].
 
 ## Rewards
 The objective J of Eqs. 15-16 (:func:`tether_env.metrics.objective`) is the sum of four
@@ -281,7 +284,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self._renderer: Any = None
         self._history: list[tuple[float, float, float]] = []
         self.spring_alone: bool | None = None
-        """In the ``"taper_spring_select"`` mode, whether the spring alone was selected at release (None before)."""
+        """``"taper_spring_select"`` mode: whether the spring (taper loosest) was selected at release (None before)."""
 
     # -- the objective ---------------------------------------------------------------------
     @property
@@ -389,9 +392,9 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         elif self.action_mode == "taper_spring_select" and self.spring_alone is None:
             # the first action selects the device for the whole episode
             self.spring_alone = bool(self._checked_action(action)[2] > 0.0)
-            if self.spring_alone:  # the clutch released: the LLM designed into the spring, exactly
+            if self.spring_alone:  # the spring engaged and the taper at its loosest, held to impact
                 assert isinstance(self.passive_law, TaperedRateLimit)
-                sim.set_clutch_gain(0.0)
+                sim.set_taper_deceleration(self.passive_law.r1 * self.taper_range)
                 sim.set_spring_gain(self.passive_law.spring_gain_lbf_ft)
         if self.action_mode in TAPER_MODES and not self.spring_alone:
             sim.set_taper_deceleration(command)

@@ -15,15 +15,14 @@ from .laws import (
     B_LEN_GAIN,
     B_RATE_CAP,
     B_RATE_DECEL,
-    B_RATE_GAIN,
-    CommandedBrake,
+        CommandedBrake,
     ReelLaw,
     TaperedRateLimit,
     make_law,
 )
 from .metrics import compute_metrics
 from .params import ObjectiveParams, Scenario, check_range
-from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2, lbf_per_fps2_to_si, lbf_per_ft_to_n_per_m, lbf_to_n
+from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2, lbf_per_ft_to_n_per_m, lbf_to_n
 
 
 class SimulationDivergedError(RuntimeError):
@@ -246,13 +245,6 @@ class Deployment:
             raise ValueError("set_taper_deceleration needs a CommandedBrake on a TaperedRateLimit")
         check_range("decel_fps2", decel_fps2, 0.0, 1e6, low_open=True)
         self.brake[B_RATE_DECEL] = decel_fps2 * FOOT_M
-
-    def set_clutch_gain(self, gain_lbf_fps2: float) -> None:
-        """Set the quadratic gain G of a tapered rate limit's clutch [lbf/(ft/s)^2] (0 releases the clutch)."""
-        if not isinstance(self.law, CommandedBrake) or not isinstance(self.law.passive, TaperedRateLimit):
-            raise ValueError("set_clutch_gain needs a CommandedBrake on a TaperedRateLimit")
-        check_range("gain_lbf_fps2", gain_lbf_fps2, 0.0, 1e9)
-        self.brake[B_RATE_GAIN] = lbf_per_fps2_to_si(gain_lbf_fps2)
 
     def set_spring_gain(self, gain_lbf_ft: float) -> None:
         """Set the gain of the LLM spring beside a tapered rate limit [lbf/ft] (0 disengages it), Eq. 14's R1."""
