@@ -55,8 +55,8 @@ ignored; otherwise the episode flies as in the ``"taper_spring"`` mode (every la
 ``a[2]`` ignored). With ``"taper:distribution+llm:design_point"`` and ``taper_range=8``
 the first is, at the design point and 100 beads, the LLM designed there exactly (the
 loosened taper never binds), and elsewhere the LLM's spring with the taper as a safety net. The choice is one
-action, so a policy can learn it from the drop's conditions; the same choice made step by
-step would take a run of consistent actions to show its worth. The neutral action is
+action, made at release from what the policy observes then; the same choice made step by
+step takes a run of consistent actions to show its worth. The neutral action is
 (0, 1, -1), the passive law; :attr:`TetherReelEnv.spring_alone` holds the choice.
 
 ## Observation Space
