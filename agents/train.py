@@ -275,13 +275,14 @@ def set_action_bias(model: Any, bias: Sequence[float]) -> None:
 
 
 def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], normalize: Any,
-                       args: argparse.Namespace, run_dir: Path) -> tuple[Any, Any]:
+                       args: argparse.Namespace, run_dir: Path, reset_log_std: float | None = None) -> tuple[Any, Any]:
     """A trained model to train further in a new run (``-i/--trained-agent``, as in the RL Zoo).
 
     Its normalisation statistics (found as :func:`agents.trained.load_trained` finds them)
     keep updating; the algorithm's hyperparameters are the current ones except the
-    network's (``policy_kwargs``), which stay the model's, but a ``log_std_init`` there
-    resets its exploration noise (the log standard deviation of every action).
+    network's (``policy_kwargs``), which stay the model's; ``reset_log_std`` (a
+    ``log_std_init`` given in ``--hyperparams``, not the file's) resets its exploration
+    noise (the log standard deviation of every action).
     """
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -296,11 +297,11 @@ def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], 
         venv = VecNormalize.load(str(stats), venv)
         venv.training = True
     kwargs = algorithm_kwargs(params)
-    policy_kwargs = kwargs.pop("policy_kwargs", None) or {}
+    kwargs.pop("policy_kwargs", None)
     model = cls.load(str(path), env=venv, device=args.device, seed=args.seed, tensorboard_log=str(run_dir),
                      verbose=args.verbose, **kwargs)
     model.set_random_seed(args.seed)  # the envs and the action space, as a new model's constructor does
-    if "log_std_init" in policy_kwargs:
+    if reset_log_std is not None:
         import torch
 
         log_std = getattr(model.policy, "log_std", None)
@@ -308,7 +309,7 @@ def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], 
             raise ValueError(f"log_std_init with --trained-agent needs a policy with a state-independent "
                              f"log_std (ppo, a2c, recurrentppo), not {type(model).__name__}")
         with torch.no_grad():
-            log_std.fill_(float(policy_kwargs["log_std_init"]))
+            log_std.fill_(float(reset_log_std))
     return model, venv
 
 
@@ -409,7 +410,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if buffer.is_file() and hasattr(model, "load_replay_buffer"):
             model.load_replay_buffer(str(buffer))
     elif args.trained_agent is not None:
-        model, venv = load_trained_agent(cls, args.trained_agent, venv, params, normalize, args, run_dir)
+        model, venv = load_trained_agent(cls, args.trained_agent, venv, params, normalize, args, run_dir,
+                                         reset_log_std=(overrides.get("policy_kwargs") or {}).get("log_std_init"))
     else:
         if normalize:
             normalize_kwargs: dict[str, Any] = {"norm_reward": False}

@@ -287,5 +287,10 @@ def test_a_trained_agent_trains_on_in_a_new_run_with_its_statistics(tmp_path):
     for name, value in old.policy.state_dict().items():  # the weights are the model's
         if name != "log_std":
             assert np.array_equal(value.numpy(), new.policy.state_dict()[name].numpy()), name
+    out = train([*args, "-n", "64", "-i", str(first / "final_model.zip"), "--hyperparams", *TINY["ppo"],
+                 "learning_rate:0.0"])  # the hyperparameter file's log_std_init does not reset the noise
+    assert out.returncode == 0, out.stderr[-3000:]
+    kept = PPO.load(tmp_path / "ppo" / "TetherReel-v0_3" / "final_model.zip")
+    assert np.array_equal(kept.policy.log_std.detach().numpy(), old.policy.log_std.detach().numpy())
     both = train([*args, "-n", "128", "-i", str(first / "final_model.zip"), "--resume", str(first / "final_model.zip")])
     assert both.returncode != 0 and "exclude each other" in both.stderr
