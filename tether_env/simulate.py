@@ -10,16 +10,7 @@ from typing import Any, Literal
 import numpy as np
 
 from . import physics as dyn
-from .laws import (
-    B_COMMAND,
-    B_LEN_GAIN,
-    B_RATE_CAP,
-    B_RATE_DECEL,
-        CommandedBrake,
-    ReelLaw,
-    TaperedRateLimit,
-    make_law,
-)
+from .laws import B_COMMAND, B_LEN_GAIN, B_RATE_CAP, B_RATE_DECEL, CommandedBrake, ReelLaw, TaperedRateLimit, make_law
 from .metrics import compute_metrics
 from .params import ObjectiveParams, Scenario, check_range
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2, lbf_per_ft_to_n_per_m, lbf_to_n
