@@ -930,14 +930,14 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
     for seed in (0, 1):
         obs, _ = env.reset(seed=seed)
         scenario = base.scenario
-        assert base.spring_alone is None and obs[-1] == 0.0
+        assert base.held is None and obs[-1] == 0.0
         # the spring with the loosest taper, selected by the first action: every later action is ignored
         k = 0
         while True:
             select = 1.0 if k == 0 else float(rng.uniform(-1.0, 1.0))
             obs, _, terminated, truncated, info = env.step(
                 np.array([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), select], dtype=np.float32))
-            assert base.spring_alone is True and obs[-1] == 1.0
+            assert base.held is True and obs[-1] == 1.0
             k += 1
             if terminated or truncated:
                 break
@@ -951,7 +951,7 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
         while True:
             obs, _, terminated, truncated, info = env.step(np.array([0.0, -1.0, -1.0 if k == 0 else 1.0],
                                                                     dtype=np.float32))
-            assert base.spring_alone is False and obs[-1] == 0.0
+            assert base.held is False and obs[-1] == 0.0
             k += 1
             if terminated or truncated:
                 break

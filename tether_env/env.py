@@ -54,10 +54,10 @@ action's ``a[2] > 0`` the spring is engaged and the taper set to its loosest
 ignored; otherwise the episode flies as in the ``"taper_spring"`` mode (every later
 ``a[2]`` ignored). With ``"taper:distribution+llm:design_point"`` and ``taper_range=8``
 the first is, at the design point and 100 beads, the LLM designed there exactly (the
-loosened taper never binds), and elsewhere the LLM's spring with the taper as a safety net. The choice is one
-action, made at release from what the policy observes then; the same choice made step by
-step takes a run of consistent actions to show its worth. The neutral action is
-(0, 1, -1), the passive law; :attr:`TetherReelEnv.spring_alone` holds the choice.
+loosened taper never binds), and elsewhere the LLM's spring with the taper as a safety
+net. The choice is one action, made at release from what the policy observes then; the
+same choice made step by step takes a run of consistent actions to show its worth. The neutral action is
+(0, 1, -1), the passive law; :attr:`TetherReelEnv.held` holds the choice.
 
 ## Observation Space
 ``Box(float32)``, each entry a physical quantity over a fixed scale, clipped to the
@@ -162,6 +162,8 @@ TAPER_MODES = ("taper", "taper_spring", "taper_spring_select")
 """Action modes on a tapered rate limit."""
 SPRING_MODES = ("taper_spring", "taper_spring_select")
 """Action modes that engage a taper's LLM spring."""
+HELD_ACTION = np.array([1.0, 1.0, 0.0])
+"""The action the ``"taper_spring_select"`` mode holds once chosen: the spring engaged, the taper at its loosest."""
 TAPER_ACTION_RANGE = 4.0
 """Default ``taper_range``: in the ``"taper"`` mode action +-1 multiplies or divides the passive taper's
 deceleration by it [-]."""
@@ -283,8 +285,8 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self._done = False
         self._renderer: Any = None
         self._history: list[tuple[float, float, float]] = []
-        self.spring_alone: bool | None = None
-        """``"taper_spring_select"`` mode: whether the spring (taper loosest) was selected at release (None before)."""
+        self.held: bool | None = None
+        """``"taper_spring_select"`` mode: whether the first action chose :data:`HELD_ACTION` (None before it)."""
 
     # -- the objective ---------------------------------------------------------------------
     @property
@@ -333,7 +335,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self._terms = self._running_terms(0.0, 0.0, 0.0, 0.0, self.scenario.tether.length_ft, 0.0)
         self._done = False
         self._history = [(0.0, 0.0, 0.0)]
-        self.spring_alone = None
+        self.held = None
         if self.render_mode == "human":
             self.render()
         return self._observation(), self._info({}, final=None)
@@ -383,20 +385,18 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the episode has ended: call reset()")
+        if self.action_mode == "taper_spring_select":
+            if self.held is None:  # the first action chooses for the whole episode
+                self.held = bool(self._checked_action(action)[2] > 0.0)
+            if self.held:
+                action = HELD_ACTION
         command = self.command_from_action(action)
         sim = self.sim
         if self.action_mode == "brake":
             sim.set_command(command)
         elif self.action_mode == "rate":
             sim.set_rate_limit(command)
-        elif self.action_mode == "taper_spring_select" and self.spring_alone is None:
-            # the first action selects the device for the whole episode
-            self.spring_alone = bool(self._checked_action(action)[2] > 0.0)
-            if self.spring_alone:  # the spring engaged and the taper at its loosest, held to impact
-                assert isinstance(self.passive_law, TaperedRateLimit)
-                sim.set_taper_deceleration(self.passive_law.r1 * self.taper_range)
-                sim.set_spring_gain(self.passive_law.spring_gain_lbf_ft)
-        if self.action_mode in TAPER_MODES and not self.spring_alone:
+        else:
             sim.set_taper_deceleration(command)
             if self.action_mode in SPRING_MODES:
                 sim.set_spring_gain(self.spring_gain_from_action(action))
@@ -462,7 +462,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
                 s.tether_stiffness_lbf / PRIVILEGED_SCALES["tether_stiffness"],
             ]
         if self.action_mode == "taper_spring_select":
-            obs.append(1.0 if self.spring_alone else 0.0)
+            obs.append(1.0 if self.held else 0.0)
         out = np.nan_to_num(np.asarray(obs, dtype=np.float64), nan=0.0)
         return np.clip(out, self._obs_low, self._obs_high).astype(np.float32)
 
