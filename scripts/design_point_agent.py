@@ -81,7 +81,7 @@ def main() -> None:
         return float(min(recorded[min(k, len(recorded) - 1), 0] + delta, 1.0))
 
     out: dict = {
-        "command": "python scripts/design_point_agent.py " + (f"--policy {args.policy}"),
+        "command": f"python scripts/design_point_agent.py --policy {args.policy}",
         "policy": args.policy,
         "env_kwargs": env_kwargs,
         "closed_loop_J": closed_loop_j,

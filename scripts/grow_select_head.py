@@ -27,7 +27,6 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -72,10 +71,8 @@ def main() -> None:
         else:
             raise SystemExit(f"cannot grow {name}: {tuple(value.shape)} -> {tuple(target.shape)}")
     grown.policy.load_state_dict(new_state)
-    with torch.no_grad():  # the normalisation statistics, one entry longer
-        stats_path = args.policy.with_name(args.policy.stem + ".vecnormalize.pkl")
-        with stats_path.open("rb") as f:
-            stats = pickle.load(f)
+    with args.policy.with_name(args.policy.stem + ".vecnormalize.pkl").open("rb") as f:
+        stats = pickle.load(f)  # the normalisation statistics, made one entry longer below
     norm = VecNormalize(venv, norm_reward=stats.norm_reward, clip_obs=stats.clip_obs, epsilon=stats.epsilon)
     norm.obs_rms = copy.deepcopy(stats.obs_rms)
     norm.obs_rms.mean = np.append(stats.obs_rms.mean, 0.0)
