@@ -34,7 +34,8 @@ class NoCommandPolicy:
     """Commands nothing: the env then flies its ``passive_law`` exactly.
 
     The action is the env's ``neutral_action`` (-1 in the ``"brake"`` mode, 0 in the
-    ``"taper"`` mode, (0, 1) in the ``"taper_spring"`` mode); -1 without an env.
+    ``"taper"`` mode, (0, 1) in the ``"taper_spring"`` mode, (0, 1, -1) in its select mode);
+    -1 without an env.
     """
 
     name = "no-command"
@@ -101,8 +102,8 @@ class LawPolicy:
             rate_max_fps = base.rate_max_fps  # type: ignore[attr-defined]
             tether_length_ft = base.base_scenario.tether.length_ft  # type: ignore[attr-defined]
         if action not in ("brake", "rate", "taper"):
-            raise ValueError(f"action must be 'brake', 'rate' or 'taper', got {action!r} (in the 'taper_spring' "
-                             "mode fly a fixed law as the env's passive law)")
+            raise ValueError(f"action must be 'brake', 'rate' or 'taper', got {action!r} (in the spring modes "
+                             "fly a fixed law as the env's passive law)")
         if action == "rate" and not isinstance(law, (NoBrake, LRM, TaperedRateLimit)):
             raise ValueError(f"{type(law).__name__} has no rate limit to command in the 'rate' action mode")
         if action == "taper" and (self.taper_reference is None or not isinstance(law, TaperedRateLimit)):

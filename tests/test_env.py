@@ -967,6 +967,10 @@ def test_taper_spring_select_mode_picks_the_device_at_release_for_the_whole_epis
         _, _, _, _, info = fine.step(np.array([-1.0, -1.0, 1.0], dtype=np.float32))
     direct = tether_env.simulate(llm, Scenario()).metrics
     assert info["metrics"]["objective_J"] == pytest.approx(direct["objective_J"], rel=1e-9)
+    # the neutral action flies the passive law, the taper with its spring engaged
+    neutral = _fly_constant(env, base.neutral_action.tolist(), Scenario(n_beads=20))
+    direct = tether_env.simulate(taper.with_spring(llm), Scenario(n_beads=20)).metrics
+    assert neutral["objective_J"] == pytest.approx(direct["objective_J"], rel=1e-9)
     with pytest.raises(ValueError, match="action must hold 3"):
         base.command_from_action(np.zeros(2))
     with pytest.raises(ValueError, match="spring"):
