@@ -30,6 +30,7 @@ one of its checkpoints to the requested step count.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shlex
@@ -37,7 +38,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -197,7 +198,12 @@ def make_callbacks(run_dir: Path, config: dict[str, Any], eval_freq: int, save_f
 
     from .callbacks import EpisodeObjectiveLogger, ObjectiveEvaluation
 
-    checkpoint = CheckpointCallback(
+    class UninterruptedCheckpoint(CheckpointCallback):
+        def _on_step(self) -> bool:
+            with holding_interrupts():
+                return super()._on_step()
+
+    checkpoint = UninterruptedCheckpoint(
         save_freq=max(1, save_freq // max(1, config["n_envs"])) if save_freq > 0 else 10**12,
         save_path=str(run_dir / "checkpoints"),
         name_prefix="rl_model",
@@ -211,8 +217,35 @@ def make_callbacks(run_dir: Path, config: dict[str, Any], eval_freq: int, save_f
     return [EpisodeObjectiveLogger(), checkpoint, evaluation]
 
 
+class _Interrupts:
+    """Ctrl-C and SIGTERM, held back while a file is being written (see :func:`holding_interrupts`)."""
+
+    depth = 0
+    pending = False
+
+
 def _interrupt(signum: int, frame: Any) -> None:
+    if _Interrupts.depth > 0:
+        _Interrupts.pending = True
+        return
     raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def holding_interrupts() -> Iterator[None]:
+    """Write files uninterrupted: a Ctrl-C or SIGTERM that lands inside raises KeyboardInterrupt on leaving.
+
+    An interrupt in the middle of ``torch.save`` leaves a half-written checkpoint and turns
+    into another error, so the run would neither stop cleanly nor keep that checkpoint.
+    """
+    _Interrupts.depth += 1
+    try:
+        yield
+    finally:
+        _Interrupts.depth -= 1
+    if _Interrupts.depth == 0 and _Interrupts.pending:
+        _Interrupts.pending = False
+        raise KeyboardInterrupt
 
 
 def close_envs(venv: Any, *, interrupted: bool) -> None:
@@ -233,10 +266,11 @@ def close_envs(venv: Any, *, interrupted: bool) -> None:
 
 def save_model(model: Any, path: Path) -> None:
     """Save a model and, beside it, its normalisation statistics (``<stem>.vecnormalize.pkl``)."""
-    model.save(str(path))
-    venv = model.get_vec_normalize_env()
-    if venv is not None:
-        venv.save(str(path.with_name(path.stem + ".vecnormalize.pkl")))
+    with holding_interrupts():
+        model.save(str(path))
+        venv = model.get_vec_normalize_env()
+        if venv is not None:
+            venv.save(str(path.with_name(path.stem + ".vecnormalize.pkl")))
 
 
 def save_checkpoint(model: Any, run_dir: Path) -> Path:
@@ -245,12 +279,13 @@ def save_checkpoint(model: Any, run_dir: Path) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     steps = model.num_timesteps
     path = folder / f"rl_model_{steps}_steps.zip"
-    model.save(str(path))
-    venv = model.get_vec_normalize_env()
-    if venv is not None:
-        venv.save(str(folder / f"rl_model_vecnormalize_{steps}_steps.pkl"))
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        model.save_replay_buffer(str(folder / f"rl_model_replay_buffer_{steps}_steps.pkl"))
+    with holding_interrupts():
+        model.save(str(path))
+        venv = model.get_vec_normalize_env()
+        if venv is not None:
+            venv.save(str(folder / f"rl_model_vecnormalize_{steps}_steps.pkl"))
+        if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+            model.save_replay_buffer(str(folder / f"rl_model_replay_buffer_{steps}_steps.pkl"))
     return path
 
 
@@ -426,7 +461,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     status = 0
     # Ctrl-C, and a scheduler's SIGTERM, stop the run with a checkpoint (a shell that starts a
     # job in the background leaves SIGINT ignored, so the handlers are set here)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    _Interrupts.depth, _Interrupts.pending = 0, False
+    signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
     t0 = time.perf_counter()
     try:
@@ -437,12 +473,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         status = 130
         print("\ninterrupted: saving a checkpoint", flush=True)
     wall = time.perf_counter() - t0
-    path = save_checkpoint(model, run_dir)
-    if status == 0:
-        save_model(model, run_dir / "final_model.zip")
-    config.update({"trained_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1),
-                   "finished": status == 0, "cpu_count": os.cpu_count()})
-    (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
+    try:
+        with holding_interrupts():  # a second Ctrl-C waits for the last files
+            path = save_checkpoint(model, run_dir)
+            if status == 0:
+                save_model(model, run_dir / "final_model.zip")
+            config.update({"trained_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1),
+                           "finished": status == 0, "cpu_count": os.cpu_count()})
+            (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
+    except KeyboardInterrupt:
+        pass  # it came once every file was written: the run's status stands
     close_envs(venv, interrupted=status != 0)
     print(f"{'finished' if status == 0 else 'stopped'} at {model.num_timesteps} steps in {wall:.0f} s; "
           f"checkpoint {path}", flush=True)

@@ -294,3 +294,21 @@ def test_a_trained_agent_trains_on_in_a_new_run_with_its_statistics(tmp_path):
     assert np.array_equal(kept.policy.log_std.detach().numpy(), old.policy.log_std.detach().numpy())
     both = train([*args, "-n", "128", "-i", str(first / "final_model.zip"), "--resume", str(first / "final_model.zip")])
     assert both.returncode != 0 and "exclude each other" in both.stderr
+
+
+def test_an_interrupt_while_a_file_is_written_waits_until_it_is_complete():
+    from agents.train import _interrupt, holding_interrupts
+
+    with pytest.raises(KeyboardInterrupt):
+        _interrupt(signal.SIGTERM, None)  # outside a write: at once
+    written = []
+    with pytest.raises(KeyboardInterrupt):
+        with holding_interrupts():
+            with holding_interrupts():  # nested: the checkpoint callback's save inside a save
+                _interrupt(signal.SIGINT, None)
+                written.append("model")
+            written.append("statistics")  # the inner block does not raise: the outer write goes on
+    assert written == ["model", "statistics"]
+    with holding_interrupts():  # the interrupt was spent: the next write is not stopped
+        written.append("next")
+    assert written[-1] == "next"
