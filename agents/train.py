@@ -6,7 +6,8 @@ The flags follow the RL Zoo's names. Hyperparameters come from
 algorithm's own arguments the YAML may hold ``n_timesteps``, ``policy``, ``n_envs``,
 ``normalize`` (``true`` or VecNormalize's arguments), ``env_wrapper`` (a reward transform
 of :mod:`tether_env.wrappers`), ``env_kwargs`` and ``action_bias_init`` (the action an
-on-policy Gaussian policy starts from, :func:`set_action_bias`); learning rates may be
+on-policy Gaussian policy starts from, :func:`set_action_bias`; with ``-i``, only from
+``--hyperparams``); learning rates may be
 ``lin_<value>`` (linear decay to zero).
 
 A run writes to ``<log-folder>/<algo>/<env>_<n>/``:
@@ -310,14 +311,16 @@ def set_action_bias(model: Any, bias: Sequence[float]) -> None:
 
 
 def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], normalize: Any,
-                       args: argparse.Namespace, run_dir: Path, reset_log_std: float | None = None) -> tuple[Any, Any]:
+                       args: argparse.Namespace, run_dir: Path, reset_log_std: float | None = None,
+                       action_bias: Sequence[float] | None = None) -> tuple[Any, Any]:
     """A trained model to train further in a new run (``-i/--trained-agent``, as in the RL Zoo).
 
     Its normalisation statistics (found as :func:`agents.trained.load_trained` finds them)
     keep updating; the algorithm's hyperparameters are the current ones except the
     network's (``policy_kwargs``), which stay the model's; ``reset_log_std`` (a
     ``log_std_init`` given in ``--hyperparams``, not the file's) resets its exploration
-    noise (the log standard deviation of every action).
+    noise (the log standard deviation of every action), and ``action_bias`` (an
+    ``action_bias_init`` given there) the bias of its action net (:func:`set_action_bias`).
     """
     from stable_baselines3.common.vec_env import VecNormalize
 
@@ -345,6 +348,8 @@ def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], 
                              f"log_std (ppo, a2c, recurrentppo), not {type(model).__name__}")
         with torch.no_grad():
             log_std.fill_(float(reset_log_std))
+    if action_bias is not None:
+        set_action_bias(model, action_bias)
     return model, venv
 
 
@@ -446,7 +451,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             model.load_replay_buffer(str(buffer))
     elif args.trained_agent is not None:
         model, venv = load_trained_agent(cls, args.trained_agent, venv, params, normalize, args, run_dir,
-                                         reset_log_std=(overrides.get("policy_kwargs") or {}).get("log_std_init"))
+                                         reset_log_std=(overrides.get("policy_kwargs") or {}).get("log_std_init"),
+                                         action_bias=overrides.get("action_bias_init"))
     else:
         if normalize:
             normalize_kwargs: dict[str, Any] = {"norm_reward": False}

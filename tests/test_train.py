@@ -288,10 +288,12 @@ def test_a_trained_agent_trains_on_in_a_new_run_with_its_statistics(tmp_path):
         if name != "log_std":
             assert np.array_equal(value.numpy(), new.policy.state_dict()[name].numpy()), name
     out = train([*args, "-n", "64", "-i", str(first / "final_model.zip"), "--hyperparams", *TINY["ppo"],
-                 "learning_rate:0.0"])  # the hyperparameter file's log_std_init does not reset the noise
+                 "learning_rate:0.0", "action_bias_init:[0.25]"])  # the file's log_std_init does not reset the noise
     assert out.returncode == 0, out.stderr[-3000:]
     kept = PPO.load(tmp_path / "ppo" / "TetherReel-v0_3" / "final_model.zip")
     assert np.array_equal(kept.policy.log_std.detach().numpy(), old.policy.log_std.detach().numpy())
+    assert np.allclose(kept.policy.action_net.bias.detach().numpy(), [0.25])  # the mean action's bias, set
+    assert np.array_equal(kept.policy.action_net.weight.detach().numpy(), old.policy.action_net.weight.detach().numpy())
     both = train([*args, "-n", "128", "-i", str(first / "final_model.zip"), "--resume", str(first / "final_model.zip")])
     assert both.returncode != 0 and "exclude each other" in both.stderr
 
