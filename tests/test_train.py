@@ -220,7 +220,7 @@ def test_the_evaluation_of_a_randomised_env_also_flies_the_design_point(tmp_path
     from stable_baselines3.common.logger import configure
 
     model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("TetherReelRandom-v0", **kwargs)]), n_steps=64, seed=0)
-    model.set_logger(configure(None, []))
+    model.set_logger(configure(str(tmp_path / "sb3_log"), []))  # not a folder in the system temp
     saved = []
     callback = ObjectiveEvaluation("TetherReelRandom-v0", kwargs, tmp_path, eval_freq=1, n_scenarios=2, seed=0,
                                    baselines=("taper:distribution",), save_best=lambda m, path: saved.append(path))
