@@ -1,6 +1,6 @@
 """A ``"taper_spring"`` PPO agent grown into the ``"taper_spring_select"`` mode, to train on with ``-i``.
 
-``python scripts/grow_select_head.py [--policy models/ppo.zip] [--select-bias -0.5] --out DIR``
+``python scripts/grow_select_head.py [--policy models/ppo_base.zip] [--select-bias -0.5] --out DIR``
 writes ``DIR/grown.zip`` and ``DIR/grown.vecnormalize.pkl`` (with ``DIR/grown.config.json``):
 the same network and statistics, with
 
@@ -36,7 +36,7 @@ import tether_env  # noqa: F401  (registers the envs)
 def main() -> None:
     """Command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--policy", type=Path, default=Path("models/ppo.zip"), help="a taper_spring PPO model")
+    parser.add_argument("--policy", type=Path, default=Path("models/ppo_base.zip"), help="a taper_spring PPO model")
     parser.add_argument("--select-bias", type=float, default=-0.5, help="starting mean of a[2]")
     parser.add_argument("--select-log-std", type=float, default=-1.5, help="starting log standard deviation of a[2]")
     parser.add_argument("--taper-log-std", type=float, default=None,
