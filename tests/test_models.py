@@ -16,7 +16,7 @@ pytest.importorskip("stable_baselines3")
 MODELS = Path(__file__).resolve().parent.parent / "models"
 
 
-@pytest.mark.parametrize("name", ["ppo", "ppo_sensor"])
+@pytest.mark.parametrize("name", ["ppo", "ppo_base", "ppo_sensor"])
 def test_a_shipped_model_repeats_its_best_training_evaluation(name):
     """Loading the zip with its statistics gives the J its run recorded for the kept model, scenario by scenario."""
     config = json.loads((MODELS / f"{name}.config.json").read_text())
@@ -29,3 +29,12 @@ def test_a_shipped_model_repeats_its_best_training_evaluation(name):
     assert out["env_kwargs"]["n_beads"] == config["env_kwargs"]["n_beads"]
     flown = [episode_J(e) for e in out["episodes"]]
     np.testing.assert_allclose(flown, best["objective_J"][:n], rtol=1e-6)
+
+
+def test_the_shipped_ppo_is_no_worse_than_the_llm_designed_at_the_design_point():
+    """The acceptance line at the paper's design point (100 beads), both flown through the env."""
+    ppo = evaluate(str(MODELS / "ppo.zip"), "TetherReel-v0", episodes=1)
+    llm = evaluate("llm:design_point", "TetherReel-v0", episodes=1, env_kwargs={"n_beads": 100}, passive=True)
+    assert ppo["env_kwargs"]["n_beads"] == 100
+    # the agent flies the LLM's spring with a taper that never binds there: equal J, up to rounding
+    assert ppo["summary"]["objective_J"]["mean"] <= llm["summary"]["objective_J"]["mean"] * (1 + 1e-9)
