@@ -483,9 +483,13 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
     ]
     if any_failed:
         handles.append(Line2D([], [], color="0.3", linestyle="none", marker="x", label="diverged (top edge)"))
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), frameon=False)
+    ncol = min(len(handles), 5)
+    rows = -(-len(handles) // ncol)
+    height = 7.0 + 0.28 * rows  # the legend's rows below the panels, clear of their axis labels
+    fig.set_size_inches(10.0, height)
+    fig.legend(handles=handles, loc="lower center", ncol=ncol, frameon=False)
     fig.suptitle(f"{axis.label.split(' [')[0]} alone, other conditions at the design point")
-    fig.tight_layout(rect=(0.0, 0.08, 1.0, 0.96))
+    fig.tight_layout(rect=(0.0, (0.28 * rows + 0.15) / height, 1.0, 0.96))
     _save(fig, path)
 
 
