@@ -1,10 +1,13 @@
 """Training curves: the evaluation's mean J against training steps, beside the fixed laws.
 
-``python scripts/plot_training.py RUN_DIR [RUN_DIR ...] --out PATH`` reads each run's
-``evaluations.json`` (written by ``python train.py``) and plots the mean J of the fixed
+``python scripts/plot_training.py RUN [RUN ...] [--offsets N ...] --out PATH`` reads each
+run's ``evaluations.json`` (written by ``python train.py``; RUN is its run folder or the
+file itself, such as ``models/ppo.evaluations.json``) and plots the mean J of the fixed
 evaluation set against the training steps, with the distribution-wide fixed laws' mean J
 on the same scenarios as horizontal lines (those of the first run), the win rates against
 them, and, for runs that logged it, J at the design point beside the LLM designed there.
+``--offsets`` adds a number of steps to each run's: a run started from another's model
+(``-i``) counts its steps from zero, and its offset places it after the step of that model.
 """
 
 from __future__ import annotations
@@ -21,12 +24,18 @@ from matplotlib.figure import Figure
 def main() -> None:
     """Command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", type=Path, nargs="+", help="run folders of python train.py")
+    parser.add_argument("runs", type=Path, nargs="+",
+                        help="run folders of python train.py, or their evaluations.json files")
+    parser.add_argument("--offsets", type=int, nargs="*", default=None,
+                        help="steps added to each run's (default 0 each)")
     parser.add_argument("--labels", nargs="*", default=None, help="a label per run (default: the folder names)")
     parser.add_argument("--out", type=Path, required=True, help="PNG to write")
     args = parser.parse_args()
     labels = args.labels or [f"{run.parent.name}/{run.name}" for run in args.runs]
-    records = [json.loads((run / "evaluations.json").read_text()) for run in args.runs]
+    offsets = args.offsets or [0] * len(args.runs)
+    if len(labels) != len(args.runs) or len(offsets) != len(args.runs):
+        parser.error("give one label and one offset per run")
+    records = [json.loads((run if run.is_file() else run / "evaluations.json").read_text()) for run in args.runs]
     with_point = [d for d in records if any(e.get("design_point_J") is not None for e in d["evaluations"])]
     panels = 3 if with_point else 2
     fig = Figure(figsize=(5.0 * panels, 4.0), dpi=110)
@@ -34,8 +43,8 @@ def main() -> None:
     ax, ax_win = fig.add_subplot(1, panels, 1), fig.add_subplot(1, panels, 2)
     ax_point = fig.add_subplot(1, panels, 3) if with_point else None
     baselines: dict[str, float] = {}
-    for data, label in zip(records, labels, strict=True):
-        steps = [e["timesteps"] for e in data["evaluations"]]
+    for data, label, offset in zip(records, labels, offsets, strict=True):
+        steps = [offset + e["timesteps"] for e in data["evaluations"]]
         line = ax.plot(steps, [e["objective_J_mean"] for e in data["evaluations"]], marker="o", markersize=3,
                        label=label)[0]
         for spec, style in zip(data["baselines"], ("--", "-.", ":"), strict=False):
@@ -44,7 +53,7 @@ def main() -> None:
         if not baselines:
             baselines = {spec: float(np.mean(b["objective_J"])) for spec, b in data["baselines"].items()}
         if ax_point is not None and data in with_point:
-            points = [(e["timesteps"], e["design_point_J"]) for e in data["evaluations"]
+            points = [(offset + e["timesteps"], e["design_point_J"]) for e in data["evaluations"]
                       if e.get("design_point_J") is not None]
             ax_point.plot(*zip(*points, strict=True), marker="o", markersize=3, color=line.get_color(), label=label)
     if ax_point is not None:
