@@ -7,8 +7,7 @@ algorithm's own arguments the YAML may hold ``n_timesteps``, ``policy``, ``n_env
 ``normalize`` (``true`` or VecNormalize's arguments), ``env_wrapper`` (a reward transform
 of :mod:`tether_env.wrappers`), ``env_kwargs`` and ``action_bias_init`` (the action an
 on-policy Gaussian policy starts from, :func:`set_action_bias`; with ``-i``, only from
-``--hyperparams``); learning rates may be
-``lin_<value>`` (linear decay to zero).
+``--hyperparams``); learning rates may be ``lin_<value>`` (linear decay to zero).
 
 A run writes to ``<log-folder>/<algo>/<env>_<n>/``:
 
