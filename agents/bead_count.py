@@ -10,8 +10,11 @@ it stopped, and a later call with more bead counts adds only what is missing.
 ``<out>/convergence_<model>.md`` and ``.json`` are then remade from every flight on file:
 
 - the change of each metric from one count to the next, its largest over the scenarios;
-- each count's J error against the finest count flown for the same law and scenario,
-  beside its time per episode (one process per core).
+- each count's J error against the finest count flown for the same law and scenario, by
+  law and over every law, beside its wall time per episode.
+
+A law ``LAW:DESIGN@N`` is designed by the study itself at ``N`` beads
+(``<out>/designs_<model>.json``) before its flights.
 
 Tests read the same records through :func:`load_flights` and :func:`changes`.
 """
@@ -34,13 +37,27 @@ from typing import Any
 import numpy as np
 
 import tether_env as te
+from tether_env.design import design_scenarios
 from tether_env.params import MATERIAL_ACCELEROMETER_S, LineModel, Scenario
 
 from .scenarios import scenario_set
 
 COMMAND = "python -m agents.bead_count"
-LAWS = ("none", "lrm", "llm", "llm:design_point", "taper:design_point", "taper:distribution")
-"""The laws flown: no brake, the paper's LRM and LLM, and the designs on file."""
+LAWS = (
+    "none",
+    "lrm",
+    "llm",
+    "llm:design_point",
+    "taper:design_point",
+    "taper:distribution",
+    "llm:design_point@200",
+)
+"""The laws flown: no brake, the paper's LRM and LLM, the designs on file, and ``LAW:DESIGN@N``.
+
+``LAW:DESIGN@N`` is the law designed by the study itself at ``N`` beads with the study's
+line model (:func:`redesign`): a design is then tuned to a count and a model, and its
+flights at the other counts show how far that carries.
+"""
 METRICS = ("max_tension_lbf", "max_follower_accel_g", "t_steady_s", "objective_J")
 """The metrics compared across counts."""
 MODELS = {
@@ -58,12 +75,46 @@ def with_model(scenario: Scenario, model: str) -> Scenario:
         tether=replace(scenario.tether, model=line_model()),
         follower=replace(scenario.follower, accelerometer_time_constant_s=time_constant_s),
     )
+
+
+STUDY_DIR = Path(__file__).resolve().parent.parent / "docs" / "convergence"
+"""The study's folder in the repository: its flights, designs and tables."""
 TOLERANCE = {"max_tension_lbf": 0.01, "max_follower_accel_g": 0.01, "t_steady_s": 0.25, "objective_J": 0.05}
 """Largest change from 400 to 800 beads the model is held to: relative, but seconds for ``t_steady_s``."""
 
 
-def make_law(name: str) -> te.ReelLaw:
-    """A law of :data:`LAWS`: a paper law by name, or ``LAW:DESIGN`` from the designs on file."""
+def designs_path(out: Path, model: str) -> Path:
+    """Where the study's own designs are kept: ``<out>/designs_<model>.json``."""
+    return out / f"designs_{model}.json"
+
+
+def redesign(name: str, model: str, out: Path) -> te.ReelLaw:
+    """The law ``LAW:DESIGN@N``, designed by the study at ``N`` beads with the line model ``model``.
+
+    Nelder-Mead (:func:`tether_env.design`) from the law's default parameters, with the
+    design's default budget; made once and kept in :func:`designs_path`.
+    """
+    spec, beads = name.split("@")
+    law, design_name = spec.split(":")
+    path = designs_path(out, model)
+    saved = json.loads(path.read_text()) if path.exists() else {}
+    if name not in saved:
+        start = time.perf_counter()
+        cases = [with_model(s, model).replace(n_beads=int(beads)) for s in design_scenarios(design_name)]
+        result = te.design(law, scenarios=cases)
+        saved[name] = {**result.to_json(), "n_beads": int(beads), "wall_time_s": round(time.perf_counter() - start, 1)}
+        path.write_text(json.dumps(saved, indent=2) + "\n")
+    return te.make_law(law).with_design_parameters(saved[name]["r1"], saved[name]["r2"])
+
+
+def make_law(name: str, model: str = "material", out: Path | None = None) -> te.ReelLaw:
+    """A law of :data:`LAWS`.
+
+    A paper law by name, ``LAW:DESIGN`` from the package's designs, or ``LAW:DESIGN@N`` from
+    the study's own designs in ``out`` (:func:`redesign`).
+    """
+    if "@" in name:
+        return redesign(name, model, out if out is not None else STUDY_DIR)
     if ":" in name:
         law, design = name.split(":")
         return te.load_design(law, design)
@@ -78,10 +129,13 @@ def cases(spec: str, first: int | None) -> list[tuple[str, Scenario]]:
     return out
 
 
-def fly(model: str, law: str, label: str, scenario: Scenario, n_beads: int) -> dict[str, Any]:
-    """One flight: its metrics and the wall time of the episode [s]."""
+def fly(
+    model: str, law: str, label: str, scenario: Scenario, n_beads: int, reel_law: te.ReelLaw | None = None
+) -> dict[str, Any]:
+    """One flight of law ``law`` (flown as ``reel_law`` if given): its metrics and the wall time of the episode [s]."""
+    reel_law = reel_law if reel_law is not None else make_law(law, model)
     start = time.perf_counter()
-    metrics = te.simulate(make_law(law), with_model(scenario, model).replace(n_beads=n_beads)).metrics
+    metrics = te.simulate(reel_law, with_model(scenario, model).replace(n_beads=n_beads)).metrics
     seconds = time.perf_counter() - start
     return {
         "model": model, "law": law, "case": label, "n_beads": n_beads, "seconds": seconds,
@@ -89,7 +143,7 @@ def fly(model: str, law: str, label: str, scenario: Scenario, n_beads: int) -> d
     }
 
 
-def _fly_row(args: tuple[str, str, str, Scenario, int]) -> dict[str, Any]:
+def _fly_row(args: tuple[str, str, str, Scenario, int, te.ReelLaw]) -> dict[str, Any]:
     return fly(*args)
 
 
@@ -116,9 +170,10 @@ def run(
     out.mkdir(parents=True, exist_ok=True)
     path = flights_path(out, model)
     done = load_flights(path)
+    reel_laws = {law: make_law(law, model, out) for law in laws}
     # the costliest flights first, so that the pool's last minutes are not one long flight
     todo = [
-        (model, law, label, scenario, n)
+        (model, law, label, scenario, n, reel_laws[law])
         for n in sorted(beads, reverse=True)
         for label, scenario in cases(spec, first)
         for law in laws
@@ -165,16 +220,17 @@ def summary(rows: dict[tuple[str, str, int], dict[str, Any]]) -> dict[str, Any]:
     # each count's J error against the finest count flown for the same law and scenario
     finest = {(w, c): max(m for (w2, c2, m) in rows if (w2, c2) == (w, c)) for (w, c, _) in rows}
     for n in beads:
-        errors = [
-            change("objective_J", row["objective_J"], rows[(w, c, finest[(w, c)])]["objective_J"])
-            for (w, c, m), row in rows.items()
-            if m == n and c != "design_point" and finest[(w, c)] > n
-        ]
+        errors: dict[str, list[float]] = {law: [] for law in laws}
+        for (w, c, m), row in rows.items():
+            if m == n and c != "design_point" and finest[(w, c)] > n:
+                errors[w].append(change("objective_J", row["objective_J"], rows[(w, c, finest[(w, c)])]["objective_J"]))
+        every = [e for law in laws for e in errors[law]]
         seconds = [r["seconds"] for (w, c, m), r in rows.items() if m == n and c != "design_point"]
         out["cost"][str(n)] = {
-            "mean_J_error": float(np.mean(errors)) if errors else None,
-            "max_J_error": float(np.max(errors)) if errors else None,
-            "flights": len(errors),
+            "mean_J_error": float(np.mean(every)) if every else None,
+            "max_J_error": float(np.max(every)) if every else None,
+            "flights": len(every),
+            "mean_J_error_by_law": {law: float(np.mean(e)) for law, e in errors.items() if e},
             "seconds_per_episode": float(np.mean(seconds)) if seconds else None,
         }
     return out
@@ -211,15 +267,24 @@ def markdown(model: str, rows: dict[tuple[str, str, int], dict[str, Any]], stats
                 f"{c['t_steady_s']:.2f} / {100 * c['objective_J']:.2f} ({c['cases']})"
             )
         lines.append(f"| {law} | " + " | ".join(cells) + " |")
-    lines += ["", "**J error against the finest count flown, over the scenarios, and cost** (one core)", ""]
-    lines += ["| beads | mean J error % | largest J error % | flights | seconds per episode |"]
-    lines += ["| --- | --- | --- | --- | --- |"]
+    lines += [
+        "",
+        "**J error against the finest count flown, over the scenarios, and cost**: mean J error % "
+        "of each law, then of every flight, its largest, and the seconds per episode",
+        "",
+    ]
+    lines += ["| beads | " + " | ".join(stats["laws"]) + " | every law | largest | flights | seconds per episode |"]
+    lines += ["| --- |" + " --- |" * (len(stats["laws"]) + 4)]
+
+    def percent(value: float | None) -> str:
+        return "" if value is None else f"{100 * value:.2f}"
+
     for n in beads:
         c = stats["cost"][str(n)]
-        mean = "" if c["mean_J_error"] is None else f"{100 * c['mean_J_error']:.2f}"
-        worst = "" if c["max_J_error"] is None else f"{100 * c['max_J_error']:.2f}"
+        by_law = [percent(c["mean_J_error_by_law"].get(law)) for law in stats["laws"]]
         sec = "" if c["seconds_per_episode"] is None else f"{c['seconds_per_episode']:.2f}"
-        lines.append(f"| {n} | {mean} | {worst} | {c['flights']} | {sec} |")
+        cells = [*by_law, percent(c["mean_J_error"]), percent(c["max_J_error"]), str(c["flights"]), sec]
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -240,7 +305,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--first", type=int, default=20, help="its first this many scenarios")
     parser.add_argument("--laws", default=",".join(LAWS), help="laws, comma-separated, from " + ", ".join(LAWS))
     parser.add_argument("--model", choices=sorted(MODELS), default="material", help="line model")
-    parser.add_argument("--out", type=Path, default=Path("docs/convergence"), help="folder of the flights and tables")
+    parser.add_argument("--out", type=Path, default=STUDY_DIR, help="folder of the flights and tables")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="processes")
     parser.add_argument("--report-only", action="store_true", help="remake the tables from the flights on file")
     args = parser.parse_args(argv)

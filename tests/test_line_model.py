@@ -228,3 +228,17 @@ def test_the_study_tables_in_the_docs_are_made_from_the_flights_on_file(model):
     stats = bead_count.summary(rows)
     assert (out / f"convergence_{model}.md").read_text() == bead_count.markdown(model, rows, stats)
     assert json.loads((out / f"convergence_{model}.json").read_text()) == json.loads(json.dumps(stats))
+
+
+def test_a_study_design_is_made_once_at_its_count_and_kept(tmp_path, monkeypatch):
+    law = bead_count.redesign("llm:design_point@25", "material", tmp_path)
+    saved = json.loads(bead_count.designs_path(tmp_path, "material").read_text())["llm:design_point@25"]
+    assert saved["n_beads"] == 25 and saved["converged"]
+    assert law.design_parameters == (saved["r1"], saved["r2"])
+    assert saved["objective_J"] < saved["initial_J"]
+
+    def no_design(*args, **kwargs):
+        raise AssertionError("a kept design is not made again")
+
+    monkeypatch.setattr(bead_count.te, "design", no_design)
+    assert bead_count.make_law("llm:design_point@25", "material", tmp_path).design_parameters == law.design_parameters
