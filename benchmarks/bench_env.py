@@ -30,7 +30,7 @@ import gymnasium as gym
 import numpy as np
 
 import tether_env  # noqa: F401  (registers the envs)
-from tether_env.simulate import nominal_impact_ft
+from tether_env.simulate import clear_nominal_cache
 
 BEADS = (25, 50, 100, 200)
 
@@ -46,7 +46,7 @@ def episode_wall_s(n_beads: int, repeats: int, cached: bool) -> tuple[float, int
     best, steps = float("inf"), 0
     for i in range(repeats + 1):
         if not cached:
-            nominal_impact_ft.cache_clear()
+            clear_nominal_cache()
         t0 = time.perf_counter()
         env.reset(seed=i)
         n = 0

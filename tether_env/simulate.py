@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-import functools
 import math
+from collections import OrderedDict
+from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
+from numba import typed
 
 from . import physics as dyn
 from .laws import ReelLaw, make_law
@@ -161,8 +163,7 @@ class Deployment:
         Returns the kernel status (``tether_env.physics.STATUS_*``). Raises
         :class:`SimulationDivergedError` if the state leaves the physical range.
         """
-        check_range("duration_s", duration_s, 0.0, 1e5)
-        n_steps = round(duration_s / self.dt)
+        n_steps = self._steps_in(duration_s)
         status = dyn.STATUS_TIME
         while n_steps > 0 and not self.impacted:
             before = int(self.sc[dyn.S_STEPS])
@@ -172,18 +173,26 @@ class Deployment:
                 self._rec, self._rec_tension, self._n_rec, stop_at_lock,
             )
             n_steps -= int(self.sc[dyn.S_STEPS]) - before
-            if status == dyn.STATUS_FULL:
-                self._grow()
-                continue
-            if status == dyn.STATUS_DIVERGED:
-                raise SimulationDivergedError(
-                    f"the simulation diverged at t = {self.time_s:.4f} s (non-finite state, speed above "
-                    f"{self.params[dyn.P_MAX_SPEED]:g} m/s or strain above {self.params[dyn.P_MAX_STRAIN]:g}); "
-                    f"physics step {self.dt:.3e} s, scenario {self.scenario}"
-                )
-            if status != dyn.STATUS_TIME:
+            if not self._goes_on(status):
                 break
         return int(status)
+
+    def _steps_in(self, duration_s: float) -> int:
+        check_range("duration_s", duration_s, 0.0, 1e5)
+        return round(duration_s / self.dt)
+
+    def _goes_on(self, status: int) -> bool:
+        """After a kernel call: grow a full record buffer, raise on divergence; whether to call again."""
+        if status == dyn.STATUS_FULL:
+            self._grow()
+            return True
+        if status == dyn.STATUS_DIVERGED:
+            raise SimulationDivergedError(
+                f"the simulation diverged at t = {self.time_s:.4f} s (non-finite state, speed above "
+                f"{self.params[dyn.P_MAX_SPEED]:g} m/s or strain above {self.params[dyn.P_MAX_STRAIN]:g}); "
+                f"physics step {self.dt:.3e} s, scenario {self.scenario}"
+            )
+        return status == dyn.STATUS_TIME
 
     def _grow(self) -> None:
         self._rec = np.concatenate([self._rec, np.zeros_like(self._rec)])
@@ -239,12 +248,103 @@ class Deployment:
         )
 
 
-@functools.lru_cache(maxsize=256)
+def advance_many(
+    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool = False
+) -> list[int | SimulationDivergedError]:
+    """:meth:`Deployment.advance` for many deployments, their physics in one compiled call per round.
+
+    Each deployment is integrated exactly as by its own :meth:`~Deployment.advance`, to the
+    last bit (:func:`tether_env.physics.integrate_many` runs the same compiled kernel on
+    each, spread over the cores). A round ends when every run has returned; a run whose
+    record buffer filled is grown and goes on in the next round.
+
+    Returns
+    -------
+    list
+        Per deployment, the kernel status, or the :class:`SimulationDivergedError` it raised.
+    """
+    if len(durations_s) != len(deployments):
+        raise ValueError(
+            f"durations_s must hold one duration per deployment ({len(deployments)}), got {len(durations_s)}"
+        )
+    remaining = [d._steps_in(t) for d, t in zip(deployments, durations_s, strict=True)]
+    outcome: list[int | SimulationDivergedError] = [dyn.STATUS_TIME] * len(deployments)
+    active = [i for i, d in enumerate(deployments) if remaining[i] > 0 and not d.impacted]
+    while active:
+        runs = [deployments[i] for i in active]
+        before = [int(d.sc[dyn.S_STEPS]) for d in runs]
+        n_rec = np.array([d._n_rec for d in runs], dtype=np.int64)
+        status = np.zeros(len(runs), dtype=np.int64)
+        dyn.integrate_many(  # type: ignore[call-arg]
+            *(typed.List([getattr(d, name) for d in runs]) for name in ("pos", "vel", "sc", "params", "brake")),
+            typed.List([d._cd_mach for d in runs]), typed.List([d._cd for d in runs]),
+            runs[0]._atm_density, runs[0]._atm_sound,
+            np.array([remaining[i] for i in active], dtype=np.int64),
+            np.array([d.steps_per_record for d in runs], dtype=np.int64),
+            typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
+            n_rec, np.full(len(runs), stop_at_lock), status,
+        )
+        still = []
+        for k, (i, d) in enumerate(zip(active, runs, strict=True)):
+            d._n_rec = int(n_rec[k])
+            remaining[i] -= int(d.sc[dyn.S_STEPS]) - before[k]
+            outcome[i] = int(status[k])
+            try:
+                if d._goes_on(int(status[k])) and remaining[i] > 0 and not d.impacted:
+                    still.append(i)
+            except SimulationDivergedError as error:
+                outcome[i] = error
+        active = still
+    return outcome
+
+
+_NOMINAL: OrderedDict[tuple[Scenario, float], tuple[float, float]] = OrderedDict()
+NOMINAL_CACHE_SIZE = 256
+"""Nominal impact points kept (the most recent scenarios)."""
+NOMINAL_MAX_TIME_S = 300.0
+"""Flight time within which a nominal flight must reach the ground [s]."""
+
+
+def _nominal_run(scenario: Scenario, step_scale: float) -> Deployment:
+    return Deployment(scenario, "none", step_scale=step_scale)
+
+
+def _keep_nominal(key: tuple[Scenario, float], sim: Deployment) -> tuple[float, float]:
+    if not sim.impacted:
+        raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
+    _NOMINAL[key] = sim.result().impact_point_ft
+    while len(_NOMINAL) > NOMINAL_CACHE_SIZE:
+        _NOMINAL.popitem(last=False)
+    return _NOMINAL[key]
+
+
 def nominal_impact_ft(scenario: Scenario, step_scale: float = 1.0) -> tuple[float, float]:
     """Impact point of the lead without a brake [ft] (cached per scenario)."""
-    sim = Deployment(scenario, "none", step_scale=step_scale)
-    sim.run_to_impact()
-    return sim.result().impact_point_ft
+    key = (scenario, step_scale)
+    if key in _NOMINAL:
+        _NOMINAL.move_to_end(key)
+        return _NOMINAL[key]
+    sim = _nominal_run(scenario, step_scale)
+    sim.advance(NOMINAL_MAX_TIME_S)
+    return _keep_nominal(key, sim)
+
+
+def clear_nominal_cache() -> None:
+    """Forget every cached nominal impact point (as for a stream of new scenarios)."""
+    _NOMINAL.clear()
+
+
+def nominal_impacts_ft(scenarios: Sequence[Scenario], step_scale: float = 1.0) -> None:
+    """Fly the nominal flights of the scenarios not yet cached, in one batch (:func:`advance_many`).
+
+    Afterwards :func:`nominal_impact_ft` of each returns at once, with the same value to the
+    last bit. A diverging nominal flight is left uncached (its own call raises).
+    """
+    keys = list(dict.fromkeys((s, step_scale) for s in scenarios if (s, step_scale) not in _NOMINAL))
+    runs = [_nominal_run(s, scale) for s, scale in keys]
+    for key, sim, outcome in zip(keys, runs, advance_many(runs, [NOMINAL_MAX_TIME_S] * len(runs)), strict=True):
+        if not isinstance(outcome, SimulationDivergedError):
+            _keep_nominal(key, sim)
 
 
 def simulate(

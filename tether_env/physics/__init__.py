@@ -65,6 +65,7 @@ from __future__ import annotations
 
 from .kernel import (
     integrate,
+    integrate_many,
 )
 from .layout import (
     N_PARAMS,
@@ -271,6 +272,7 @@ __all__ = [
     "brake_force",
     "deployed_state",
     "integrate",
+    "integrate_many",
     "node_masses",
     "pack",
     "physics_step",

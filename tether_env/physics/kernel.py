@@ -206,6 +206,40 @@ def integrate(
     return status, n_rec
 
 
+@numba.njit(cache=True, parallel=True)
+def integrate_many(
+    pos: numba.typed.List,
+    vel: numba.typed.List,
+    sc: numba.typed.List,
+    p: numba.typed.List,
+    brake: numba.typed.List,
+    cd_mach: numba.typed.List,
+    cd_lead: numba.typed.List,
+    atm_density: np.ndarray,
+    atm_sound: np.ndarray,
+    n_steps: np.ndarray,
+    record_every: np.ndarray,
+    rec: numba.typed.List,
+    rec_tension: numba.typed.List,
+    n_rec: np.ndarray,
+    stop_at_lock: np.ndarray,
+    status: np.ndarray,
+) -> None:
+    """:func:`integrate` for many independent runs in one call, spread over the cores.
+
+    Entry ``i`` of every list and array is run ``i``'s argument of :func:`integrate`; each
+    run goes through the same compiled :func:`integrate`, so its results are those of a call
+    of its own to the last bit. ``n_rec`` is updated in place and ``status`` receives each
+    run's status. A list, not a stacked array: the runs' record buffers grow on their own.
+    """
+    for k in numba.prange(len(pos)):
+        i = np.int64(k)  # prange counts unsigned; typed lists index signed
+        status[i], n_rec[i] = integrate(
+            pos[i], vel[i], sc[i], p[i], brake[i], cd_mach[i], cd_lead[i], atm_density, atm_sound,
+            n_steps[i], record_every[i], rec[i], rec_tension[i], n_rec[i], stop_at_lock[i],
+        )
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _run(
     px: np.ndarray,
