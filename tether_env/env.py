@@ -315,24 +315,54 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the command over one control interval (or to impact once the line is out)."""
+        sim = self.sim
+        duration_s = self.begin_step(action)
+        assert sim is not None
+        diverged = False
+        try:
+            status = sim.advance(duration_s, stop_at_lock=True)
+            if status == dyn.STATUS_LOCKED:  # no authority left: fly to impact (or the time limit)
+                sim.advance(self.flight_time_left_s)
+        except SimulationDivergedError:
+            diverged = True
+        return self.end_step(diverged)
+
+    # -- a step in three parts, so that a batch can run the physics of many envs at once -----
+    def begin_step(self, action: np.ndarray) -> float:
+        """Set the brake from ``action``; the flight time the step asks the physics for [s]."""
         if self.sim is None:
             raise RuntimeError("call reset() before step()")
         if self._done:
             raise RuntimeError("the episode has ended: call reset()")
+        self.sim.set_brake(self.brake_coefficients(action))
+        return min(self._steps_per_control * self.sim.dt, self.flight_time_left_s)
+
+    @property
+    def deployment(self) -> Deployment:
+        """The deployment in flight (after :meth:`reset`)."""
+        if self.sim is None:
+            raise RuntimeError("call reset() before step()")
+        return self.sim
+
+    @property
+    def flight_time_left_s(self) -> float:
+        """Flight time left before the episode is truncated [s]."""
+        assert self.sim is not None
+        return max(self.max_flight_time_s - self.sim.time_s, 0.0)
+
+    def end_step(self, diverged: bool) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """The step's observation, reward, flags and info, once the physics has run.
+
+        ``diverged``: whether the physics raised :class:`SimulationDivergedError`.
+        """
         sim = self.sim
-        sim.set_brake(self.brake_coefficients(action))
-        diverged = False
+        assert sim is not None
         final: dict[str, float] | None = None
-        try:
-            remaining_s = max(self.max_flight_time_s - sim.time_s, 0.0)
-            status = sim.advance(min(self._steps_per_control * sim.dt, remaining_s), stop_at_lock=True)
-            if status == dyn.STATUS_LOCKED:  # no authority left: fly to impact (or the time limit)
-                sim.advance(max(self.max_flight_time_s - sim.time_s, 0.0))
-            if sim.impacted:
-                result = sim.result()
-                final = compute_metrics(result, nominal_impact_ft(self.scenario), self.objective)
-        except SimulationDivergedError:
-            diverged = True
+        if not diverged and sim.impacted:
+            try:
+                final = compute_metrics(sim.result(), nominal_impact_ft(self.scenario), self.objective)
+            except SimulationDivergedError:
+                diverged = True
         if final is not None:
             new = {name: final[f"J_{name}"] for name in TERMS}
         else:

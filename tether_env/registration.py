@@ -4,7 +4,9 @@ Each variant is an id with its arguments, as Gymnasium registers ``LunarLanderCo
 the brake force (the headline action), the rate set-point and the residual on the
 distribution-wide taper, each at the design point and randomised. Interfaces are given
 by their JSON-ready specification (:func:`tether_env.interfaces.interface_from_spec`), so
-every spec serialises. No ``max_episode_steps``: the env truncates by flight time.
+every spec serialises. No ``max_episode_steps``: the env truncates by flight time. Each id's
+``vector_entry_point`` is :class:`tether_env.vector.TetherReelVectorEnv`, so
+``gym.make_vec(id, num_envs=N)`` steps the N envs' physics in one batch.
 """
 
 from __future__ import annotations
@@ -34,4 +36,9 @@ def register_envs() -> None:
     """Register every id of :data:`ENV_KWARGS` (see the module docstring)."""
     for env_id, kwargs in ENV_KWARGS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point="tether_env.env:TetherReelEnv", kwargs=kwargs)
+            gym.register(
+                id=env_id,
+                entry_point="tether_env.env:TetherReelEnv",
+                vector_entry_point="tether_env.vector:TetherReelVectorEnv",
+                kwargs=kwargs,
+            )

@@ -1,0 +1,139 @@
+"""Many TetherReel envs stepped together: their physics in one compiled call, over the cores.
+
+``gym.make_vec("TetherReelRandom-v1", num_envs=16)`` gives a :class:`TetherReelVectorEnv`
+(every id registers it as its ``vector_entry_point``); ``tether_env.sb3.TetherReelVecEnv``
+is the same batch as a Stable-Baselines3 ``VecEnv``. Gymnasium's ``SyncVectorEnv`` and
+SB3's ``DummyVecEnv`` step their envs one after another, and ``AsyncVectorEnv`` and
+``SubprocVecEnv`` pay a process and a pipe per env; here a step runs every sub-env's physics
+in one call of :func:`tether_env.physics.integrate_many`, threads of the compiled kernel on
+the machine's cores. That is what neither library has: Python-free parallel stepping of
+many independent simulations.
+
+Each sub-env is a plain :class:`~tether_env.env.TetherReelEnv`, stepped in the three parts
+of its own :meth:`~tether_env.env.TetherReelEnv.step` (``begin_step``, the physics,
+``end_step``), so its observations, rewards and metrics are those of the single env to the
+last bit; tests hold them to ``SyncVectorEnv`` and ``DummyVecEnv`` on the same envs. The
+single env stays the reference. Everything around the physics (autoreset, seeding, infos)
+is the libraries' own: the batch classes subclass ``SyncVectorEnv`` and ``DummyVecEnv``
+and only run the physics before their ``step``.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from typing import Any, cast
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.vector.utils import iterate
+
+from . import physics as dyn
+from .env import TetherReelEnv
+from .simulate import SimulationDivergedError, advance_many, nominal_impacts_ft
+
+
+def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[np.ndarray]) -> list[tuple]:
+    """:meth:`TetherReelEnv.step` of each env with its action, the physics of all in one batch.
+
+    As in the single env: the control interval up to the reel's lock, then, for the envs
+    whose reel locked, the rest of the flight; the no-brake flights of the scenarios that
+    ended (for the miss distance) are flown together too. Returns each env's
+    ``(observation, reward, terminated, truncated, info)``.
+    """
+    durations = [env.begin_step(action) for env, action in zip(envs, actions, strict=True)]
+    sims = [env.deployment for env in envs]
+    outcomes = advance_many(sims, durations, stop_at_lock=True)
+    diverged = [isinstance(o, SimulationDivergedError) for o in outcomes]
+    locked = [i for i, o in enumerate(outcomes) if not diverged[i] and o == dyn.STATUS_LOCKED]
+    rest = advance_many([sims[i] for i in locked], [envs[i].flight_time_left_s for i in locked])
+    for i, outcome in zip(locked, rest, strict=True):
+        diverged[i] = isinstance(outcome, SimulationDivergedError)
+    ended = [sim.scenario for sim, d in zip(sims, diverged, strict=True) if not d and sim.impacted]
+    nominal_impacts_ft(ended)
+    return [env.end_step(d) for env, d in zip(envs, diverged, strict=True)]
+
+
+def check_num_envs(num_envs: Any) -> int:
+    """``num_envs`` as an int, or a ``ValueError`` naming its range."""
+    if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or not 1 <= num_envs <= 4096:
+        raise ValueError(f"num_envs must be an integer in [1, 4096], got {num_envs!r}")
+    return int(num_envs)
+
+
+class Prestepped(gym.Wrapper):
+    """A sub-env of a batch: its next ``step`` returns the result the batch computed for it.
+
+    With no result waiting it steps the env itself. This lets the vector envs of
+    Gymnasium and SB3 do all their own bookkeeping (autoreset, infos, observation buffers)
+    around a batch that has already run the physics, and lets wrappers that leave the
+    action alone (a reward transform, a monitor) sit outside it. A wrapper that changed the
+    action would reach a step already taken with another one: that is an error.
+    """
+
+    def __init__(self, env: TetherReelEnv) -> None:
+        if not isinstance(env, TetherReelEnv):
+            raise ValueError(f"env must be a TetherReelEnv, got {env!r}")
+        super().__init__(env)
+        self.result: tuple | None = None
+        self.action: Any = None
+
+    def step(self, action: Any) -> tuple:
+        """The waiting result, or a step of the env."""
+        result, self.result = self.result, None
+        if result is None:
+            return self.env.step(action)
+        if not np.array_equal(np.asarray(action), np.asarray(self.action)):
+            raise RuntimeError(
+                "a wrapper changed the action after the batch had stepped this env with another: wrap a batched "
+                "TetherReel env only in wrappers that leave the action alone"
+            )
+        return result
+
+
+def batchable_env(**env_kwargs: Any) -> Prestepped:
+    """A :class:`~tether_env.env.TetherReelEnv` with these arguments, ready to be stepped in a batch."""
+    return Prestepped(TetherReelEnv(**env_kwargs))
+
+
+def find_prestepped(env: gym.Env) -> Prestepped:
+    """The :class:`Prestepped` layer of a wrapped env, or a ``ValueError``."""
+    layer: Any = env
+    while not isinstance(layer, Prestepped):
+        if not hasattr(layer, "env"):
+            raise ValueError(f"a batched sub-env must wrap tether_env.vector.batchable_env(...), got {env!r}")
+        layer = layer.env
+    return layer
+
+
+def prestep(envs: Sequence[Prestepped], actions: Sequence[Any]) -> None:
+    """Run :func:`step_many` for these sub-envs and leave each its result."""
+    results = step_many([cast(TetherReelEnv, env.unwrapped) for env in envs], actions)
+    for env, action, result in zip(envs, actions, results, strict=True):
+        env.result, env.action = result, action
+
+
+class TetherReelVectorEnv(SyncVectorEnv):
+    """``num_envs`` TetherReel envs with the arguments ``env_kwargs``, stepped as one batch.
+
+    Gymnasium's ``SyncVectorEnv`` in every respect (autoreset modes, seeding, infos,
+    ``call``, ``get_attr``), with each step's physics run first for all sub-envs at once.
+    ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i``.
+    """
+
+    def __init__(
+        self, num_envs: int = 1, *, autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, **env_kwargs: Any
+    ) -> None:
+        n = check_num_envs(num_envs)
+        super().__init__([functools.partial(batchable_env, **env_kwargs)] * n, autoreset_mode=autoreset_mode)
+
+    def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every sub-env (see ``SyncVectorEnv.step``), the physics of all in one batch."""
+        rows = list(iterate(self.action_space, actions))
+        if len(rows) != self.num_envs:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {np.shape(actions)}")
+        resetting = self._autoreset_envs if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros(len(rows))
+        stepping = [i for i in range(self.num_envs) if not resetting[i]]
+        prestep([cast(Prestepped, self.envs[i]) for i in stepping], [rows[i] for i in stepping])
+        return super().step(actions)
