@@ -159,18 +159,20 @@ def next_run_dir(log_folder: Path, algo: str, env_id: str) -> Path:
 
 # -- environments --------------------------------------------------------------------------
 def make_env_fn(env_id: str, env_kwargs: dict[str, Any], wrapper: str | None) -> Callable[[], gym.Env]:
-    """A picklable env constructor for SB3's vector envs, with the reward transform."""
+    """A picklable constructor of an env of the batch (:func:`tether_env.vector.batchable_env`), reward transformed."""
     from stable_baselines3.common.monitor import Monitor
 
+    from tether_env.registration import ENV_KWARGS
+    from tether_env.vector import batchable_env
     from tether_env.wrappers import REWARD_WRAPPERS
 
     if wrapper is not None and wrapper not in REWARD_WRAPPERS:
         raise ValueError(f"env_wrapper must be one of {sorted(REWARD_WRAPPERS)}, got {wrapper!r}")
+    if env_id not in ENV_KWARGS:
+        raise ValueError(f"env must be one of {list(ENV_KWARGS)}, got {env_id!r}")
 
     def thunk() -> gym.Env:
-        import tether_env  # noqa: F401, F811  (a forkserver worker starts without the registration)
-
-        env: gym.Env = gym.make(env_id, **env_kwargs)
+        env: gym.Env = batchable_env(**{**ENV_KWARGS[env_id], **env_kwargs})
         if wrapper is not None:
             env = REWARD_WRAPPERS[wrapper](env)
         return Monitor(env)
@@ -179,11 +181,10 @@ def make_env_fn(env_id: str, env_kwargs: dict[str, Any], wrapper: str | None) ->
 
 
 def make_vec_env(env_id: str, env_kwargs: dict[str, Any], wrapper: str | None, n_envs: int, seed: int) -> Any:
-    """``n_envs`` envs, in worker processes when there are several (``SubprocVecEnv``)."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    """``n_envs`` envs whose physics steps in one batch over the cores (:class:`tether_env.sb3.TetherReelVecEnv`)."""
+    from tether_env.sb3 import TetherReelVecEnv
 
-    fns = [make_env_fn(env_id, env_kwargs, wrapper) for _ in range(n_envs)]
-    venv = SubprocVecEnv(fns) if n_envs > 1 else DummyVecEnv(fns)
+    venv = TetherReelVecEnv([make_env_fn(env_id, env_kwargs, wrapper) for _ in range(n_envs)])
     venv.seed(seed)
     return venv
 
