@@ -167,15 +167,19 @@ class Deployment:
         status = dyn.STATUS_TIME
         while n_steps > 0 and not self.impacted:
             before = int(self.sc[dyn.S_STEPS])
-            status, self._n_rec = dyn.integrate(
-                self.pos, self.vel, self.sc, self.params, self.brake, self._cd_mach, self._cd,
-                self._atm_density, self._atm_sound, n_steps, self.steps_per_record,
-                self._rec, self._rec_tension, self._n_rec, stop_at_lock,
-            )
+            status, self._n_rec = self._integrate(n_steps, stop_at_lock)
             n_steps -= int(self.sc[dyn.S_STEPS]) - before
             if not self._goes_on(status):
                 break
         return int(status)
+
+    def _integrate(self, n_steps: int, stop_at_lock: bool) -> tuple[int, int]:
+        """One kernel call of up to ``n_steps`` steps: its status and the records written."""
+        return dyn.integrate(
+            self.pos, self.vel, self.sc, self.params, self.brake, self._cd_mach, self._cd,
+            self._atm_density, self._atm_sound, n_steps, self.steps_per_record,
+            self._rec, self._rec_tension, self._n_rec, stop_at_lock,
+        )
 
     def _steps_in(self, duration_s: float) -> int:
         check_range("duration_s", duration_s, 0.0, 1e5)
@@ -275,15 +279,18 @@ def advance_many(
         before = [int(d.sc[dyn.S_STEPS]) for d in runs]
         n_rec = np.array([d._n_rec for d in runs], dtype=np.int64)
         status = np.zeros(len(runs), dtype=np.int64)
-        dyn.integrate_many(  # type: ignore[call-arg]
-            *(typed.List([getattr(d, name) for d in runs]) for name in ("pos", "vel", "sc", "params", "brake")),
-            typed.List([d._cd_mach for d in runs]), typed.List([d._cd for d in runs]),
-            runs[0]._atm_density, runs[0]._atm_sound,
-            np.array([remaining[i] for i in active], dtype=np.int64),
-            np.array([d.steps_per_record for d in runs], dtype=np.int64),
-            typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
-            n_rec, np.full(len(runs), stop_at_lock), status,
-        )
+        if len(runs) == 1:  # the same kernel without waking the thread pool
+            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stop_at_lock)
+        else:
+            dyn.integrate_many(  # type: ignore[call-arg]
+                *(typed.List([getattr(d, name) for d in runs]) for name in ("pos", "vel", "sc", "params", "brake")),
+                typed.List([d._cd_mach for d in runs]), typed.List([d._cd for d in runs]),
+                runs[0]._atm_density, runs[0]._atm_sound,
+                np.array([remaining[i] for i in active], dtype=np.int64),
+                np.array([d.steps_per_record for d in runs], dtype=np.int64),
+                typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
+                n_rec, np.full(len(runs), stop_at_lock), status,
+            )
         still = []
         for k, (i, d) in enumerate(zip(active, runs, strict=True)):
             d._n_rec = int(n_rec[k])
