@@ -140,3 +140,18 @@ def test_the_sb3_batch_matches_dummy_vec_env():
         ended += int(done.sum())
     with pytest.raises(ValueError, match="env_id"):
         TetherReelVecEnv.from_id("CartPole-v1")
+
+
+def test_a_nominal_flight_flown_in_pieces_lands_where_it_lands_whole():
+    from tether_env.simulate import clear_nominal_cache, nominal_flight, nominal_impact_ft
+
+    scenario = te.Scenario(n_beads=12, drop_speed_fps=611.0)
+    clear_nominal_cache()
+    whole = nominal_impact_ft(scenario)
+    clear_nominal_cache()
+    flight = nominal_flight(scenario)
+    assert flight is not None and nominal_flight(scenario) is flight  # one flight per scenario
+    for _ in range(7):
+        advance_many([flight], [3.0])
+    assert nominal_impact_ft(scenario) == whole
+    assert nominal_flight(scenario) is None  # landed and cached

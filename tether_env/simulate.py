@@ -7,6 +7,7 @@ from collections import OrderedDict
 from collections.abc import Sequence
 from typing import Any, Literal
 
+import numba
 import numpy as np
 from numba import typed
 
@@ -253,14 +254,16 @@ class Deployment:
 
 
 def advance_many(
-    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool = False
+    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool | Sequence[bool] = False
 ) -> list[int | SimulationDivergedError]:
     """:meth:`Deployment.advance` for many deployments, their physics in one compiled call per round.
 
     Each deployment is integrated exactly as by its own :meth:`~Deployment.advance`, to the
     last bit (:func:`tether_env.physics.integrate_many` runs the same compiled kernel on
     each, spread over the cores). A round ends when every run has returned; a run whose
-    record buffer filled is grown and goes on in the next round.
+    record buffer filled is grown and goes on in the next round. ``stop_at_lock``: for all, or
+    one flag per deployment. The runs are handed to the cores one at a time, so that a long
+    flight does not hold up a core's share of short ones.
 
     Returns
     -------
@@ -272,6 +275,9 @@ def advance_many(
             f"durations_s must hold one duration per deployment ({len(deployments)}), got {len(durations_s)}"
         )
     remaining = [d._steps_in(t) for d, t in zip(deployments, durations_s, strict=True)]
+    stops = [stop_at_lock] * len(deployments) if isinstance(stop_at_lock, bool) else list(stop_at_lock)
+    if len(stops) != len(deployments):
+        raise ValueError(f"stop_at_lock must be a bool or one per deployment ({len(deployments)}), got {len(stops)}")
     outcome: list[int | SimulationDivergedError] = [dyn.STATUS_TIME] * len(deployments)
     active = [i for i, d in enumerate(deployments) if remaining[i] > 0 and not d.impacted]
     while active:
@@ -280,17 +286,18 @@ def advance_many(
         n_rec = np.array([d._n_rec for d in runs], dtype=np.int64)
         status = np.zeros(len(runs), dtype=np.int64)
         if len(runs) == 1:  # the same kernel without waking the thread pool
-            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stop_at_lock)
+            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stops[active[0]])
         else:
-            dyn.integrate_many(  # type: ignore[call-arg]
-                *(typed.List([getattr(d, name) for d in runs]) for name in ("pos", "vel", "sc", "params", "brake")),
-                typed.List([d._cd_mach for d in runs]), typed.List([d._cd for d in runs]),
-                runs[0]._atm_density, runs[0]._atm_sound,
-                np.array([remaining[i] for i in active], dtype=np.int64),
-                np.array([d.steps_per_record for d in runs], dtype=np.int64),
-                typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
-                n_rec, np.full(len(runs), stop_at_lock), status,
-            )
+            with numba.parallel_chunksize(1):
+                dyn.integrate_many(  # type: ignore[call-arg]
+                    *(typed.List([getattr(d, name) for d in runs]) for name in ("pos", "vel", "sc", "params", "brake")),
+                    typed.List([d._cd_mach for d in runs]), typed.List([d._cd for d in runs]),
+                    runs[0]._atm_density, runs[0]._atm_sound,
+                    np.array([remaining[i] for i in active], dtype=np.int64),
+                    np.array([d.steps_per_record for d in runs], dtype=np.int64),
+                    typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
+                    n_rec, np.array([stops[i] for i in active]), status,
+                )
         still = []
         for k, (i, d) in enumerate(zip(active, runs, strict=True)):
             d._n_rec = int(n_rec[k])
@@ -306,22 +313,39 @@ def advance_many(
 
 
 _NOMINAL: OrderedDict[tuple[Scenario, float], tuple[float, float]] = OrderedDict()
+_NOMINAL_FLYING: OrderedDict[tuple[Scenario, float], Deployment] = OrderedDict()
 NOMINAL_CACHE_SIZE = 256
-"""Nominal impact points kept (the most recent scenarios)."""
+"""Nominal impact points kept (the most recent scenarios), and nominal flights kept in progress."""
 NOMINAL_MAX_TIME_S = 300.0
 """Flight time within which a nominal flight must reach the ground [s]."""
 
 
-def _nominal_run(scenario: Scenario, step_scale: float) -> Deployment:
-    return Deployment(scenario, "none", step_scale=step_scale)
+def _keep(cache: OrderedDict, key: Any, value: Any) -> None:
+    cache[key] = value
+    while len(cache) > NOMINAL_CACHE_SIZE:
+        cache.popitem(last=False)
 
 
-def _keep_nominal(key: tuple[Scenario, float], sim: Deployment) -> tuple[float, float]:
+def nominal_flight(scenario: Scenario, step_scale: float = 1.0) -> Deployment | None:
+    """The no-brake flight of a scenario in progress, started if need be; None once its impact point is cached.
+
+    A caller may advance it by any steps (:func:`advance_many`), then :func:`nominal_impact_ft`
+    finishes it: the impact point is the same to the last bit however the flight was cut.
+    """
+    key = (scenario, step_scale)
+    if key in _NOMINAL:
+        return None
+    if key not in _NOMINAL_FLYING:
+        _keep(_NOMINAL_FLYING, key, Deployment(scenario, "none", step_scale=step_scale))
+    return _NOMINAL_FLYING[key]
+
+
+def _landed(key: tuple[Scenario, float]) -> tuple[float, float]:
+    """Cache the impact point of a finished nominal flight."""
+    sim = _NOMINAL_FLYING.pop(key)
     if not sim.impacted:
         raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
-    _NOMINAL[key] = sim.result().impact_point_ft
-    while len(_NOMINAL) > NOMINAL_CACHE_SIZE:
-        _NOMINAL.popitem(last=False)
+    _keep(_NOMINAL, key, sim.result().impact_point_ft)
     return _NOMINAL[key]
 
 
@@ -331,27 +355,37 @@ def nominal_impact_ft(scenario: Scenario, step_scale: float = 1.0) -> tuple[floa
     if key in _NOMINAL:
         _NOMINAL.move_to_end(key)
         return _NOMINAL[key]
-    sim = _nominal_run(scenario, step_scale)
-    sim.advance(NOMINAL_MAX_TIME_S)
-    return _keep_nominal(key, sim)
+    sim = nominal_flight(scenario, step_scale)
+    assert sim is not None
+    try:
+        sim.advance(max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0))
+    except SimulationDivergedError:
+        _NOMINAL_FLYING.pop(key)
+        raise
+    return _landed(key)
 
 
 def clear_nominal_cache() -> None:
-    """Forget every cached nominal impact point (as for a stream of new scenarios)."""
+    """Forget every cached nominal impact point and flight in progress (as for a stream of new scenarios)."""
     _NOMINAL.clear()
+    _NOMINAL_FLYING.clear()
 
 
 def nominal_impacts_ft(scenarios: Sequence[Scenario], step_scale: float = 1.0) -> None:
-    """Fly the nominal flights of the scenarios not yet cached, in one batch (:func:`advance_many`).
+    """Finish the nominal flights of the scenarios not yet cached, in one batch (:func:`advance_many`).
 
     Afterwards :func:`nominal_impact_ft` of each returns at once, with the same value to the
     last bit. A diverging nominal flight is left uncached (its own call raises).
     """
     keys = list(dict.fromkeys((s, step_scale) for s in scenarios if (s, step_scale) not in _NOMINAL))
-    runs = [_nominal_run(s, scale) for s, scale in keys]
-    for key, sim, outcome in zip(keys, runs, advance_many(runs, [NOMINAL_MAX_TIME_S] * len(runs)), strict=True):
-        if not isinstance(outcome, SimulationDivergedError):
-            _keep_nominal(key, sim)
+    runs = [nominal_flight(s, scale) for s, scale in keys]
+    flying = [(key, sim) for key, sim in zip(keys, runs, strict=True) if sim is not None]
+    durations = [max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0) for _, sim in flying]
+    for (key, _), outcome in zip(flying, advance_many([sim for _, sim in flying], durations), strict=True):
+        if isinstance(outcome, SimulationDivergedError):
+            _NOMINAL_FLYING.pop(key)
+        else:
+            _landed(key)
 
 
 def simulate(

@@ -31,20 +31,30 @@ from gymnasium.vector.utils import iterate
 
 from . import physics as dyn
 from .env import TetherReelEnv
-from .simulate import SimulationDivergedError, advance_many, nominal_impacts_ft
+from .simulate import SimulationDivergedError, advance_many, nominal_flight, nominal_impacts_ft
+
+NOMINAL_CHUNK_S = 1.0
+"""Flight time of each scenario's no-brake flight [s] flown beside every batch step (see :func:`step_many`)."""
 
 
-def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[np.ndarray]) -> list[tuple]:
+def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tuple]:
     """:meth:`TetherReelEnv.step` of each env with its action, the physics of all in one batch.
 
     As in the single env: the control interval up to the reel's lock, then, for the envs
-    whose reel locked, the rest of the flight; the no-brake flights of the scenarios that
-    ended (for the miss distance) are flown together too. Returns each env's
+    whose reel locked, the rest of the flight. The no-brake flight of each env's scenario
+    (for the miss distance, :func:`~tether_env.simulate.nominal_impact_ft`) is flown
+    :data:`NOMINAL_CHUNK_S` at a time beside the control intervals, so that its cost is
+    spread over the episode's steps and the cores instead of falling on the last step;
+    any rest is flown when the episode ends. Returns each env's
     ``(observation, reward, terminated, truncated, info)``.
     """
     durations = [env.begin_step(action) for env, action in zip(envs, actions, strict=True)]
     sims = [env.deployment for env in envs]
-    outcomes = advance_many(sims, durations, stop_at_lock=True)
+    nominal = [f for f in dict.fromkeys(nominal_flight(env.scenario) for env in envs) if f is not None]
+    flights = [*sims, *nominal]
+    outcomes = advance_many(
+        flights, durations + [NOMINAL_CHUNK_S] * len(nominal), stop_at_lock=[True] * len(sims) + [False] * len(nominal)
+    )[: len(sims)]
     diverged = [isinstance(o, SimulationDivergedError) for o in outcomes]
     locked = [i for i, o in enumerate(outcomes) if not diverged[i] and o == dyn.STATUS_LOCKED]
     rest = advance_many([sims[i] for i in locked], [envs[i].flight_time_left_s for i in locked])
