@@ -254,16 +254,15 @@ class Deployment:
 
 
 def advance_many(
-    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool | Sequence[bool] = False
+    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool = False
 ) -> list[int | SimulationDivergedError]:
     """:meth:`Deployment.advance` for many deployments, their physics in one compiled call per round.
 
     Each deployment is integrated exactly as by its own :meth:`~Deployment.advance`, to the
     last bit (:func:`tether_env.physics.integrate_many` runs the same compiled kernel on
     each, spread over the cores). A round ends when every run has returned; a run whose
-    record buffer filled is grown and goes on in the next round. ``stop_at_lock``: for all, or
-    one flag per deployment. The runs are handed to the cores one at a time, so that a long
-    flight does not hold up a core's share of short ones.
+    record buffer filled is grown and goes on in the next round. The runs are handed to the
+    cores one at a time, so that a long flight does not hold up a core's share of short ones.
 
     Returns
     -------
@@ -275,9 +274,6 @@ def advance_many(
             f"durations_s must hold one duration per deployment ({len(deployments)}), got {len(durations_s)}"
         )
     remaining = [d._steps_in(t) for d, t in zip(deployments, durations_s, strict=True)]
-    stops = [stop_at_lock] * len(deployments) if isinstance(stop_at_lock, bool) else list(stop_at_lock)
-    if len(stops) != len(deployments):
-        raise ValueError(f"stop_at_lock must be a bool or one per deployment ({len(deployments)}), got {len(stops)}")
     outcome: list[int | SimulationDivergedError] = [dyn.STATUS_TIME] * len(deployments)
     active = [i for i, d in enumerate(deployments) if remaining[i] > 0 and not d.impacted]
     while active:
@@ -286,7 +282,7 @@ def advance_many(
         n_rec = np.array([d._n_rec for d in runs], dtype=np.int64)
         status = np.zeros(len(runs), dtype=np.int64)
         if len(runs) == 1:  # the same kernel without waking the thread pool
-            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stops[active[0]])
+            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stop_at_lock)
         else:
             with numba.parallel_chunksize(1):
                 dyn.integrate_many(  # type: ignore[call-arg]
@@ -296,7 +292,7 @@ def advance_many(
                     np.array([remaining[i] for i in active], dtype=np.int64),
                     np.array([d.steps_per_record for d in runs], dtype=np.int64),
                     typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
-                    n_rec, np.array([stops[i] for i in active]), status,
+                    n_rec, np.full(len(runs), stop_at_lock), status,
                 )
         still = []
         for k, (i, d) in enumerate(zip(active, runs, strict=True)):

@@ -50,15 +50,14 @@ def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tup
     """
     durations = [env.begin_step(action) for env, action in zip(envs, actions, strict=True)]
     sims = [env.deployment for env in envs]
-    nominal = [f for f in dict.fromkeys(nominal_flight(env.scenario) for env in envs) if f is not None]
-    flights = [*sims, *nominal]
-    outcomes = advance_many(
-        flights, durations + [NOMINAL_CHUNK_S] * len(nominal), stop_at_lock=[True] * len(sims) + [False] * len(nominal)
-    )[: len(sims)]
+    outcomes = advance_many(sims, durations, stop_at_lock=True)
     diverged = [isinstance(o, SimulationDivergedError) for o in outcomes]
     locked = [i for i, o in enumerate(outcomes) if not diverged[i] and o == dyn.STATUS_LOCKED]
-    rest = advance_many([sims[i] for i in locked], [envs[i].flight_time_left_s for i in locked])
-    for i, outcome in zip(locked, rest, strict=True):
+    # the rest of the flight of each env whose reel locked, and a piece of every no-brake flight, together
+    nominal = [f for f in dict.fromkeys(nominal_flight(env.scenario) for env in envs) if f is not None]
+    flights = [sims[i] for i in locked] + nominal
+    durations = [envs[i].flight_time_left_s for i in locked] + [NOMINAL_CHUNK_S] * len(nominal)
+    for i, outcome in zip(locked, advance_many(flights, durations), strict=False):
         diverged[i] = isinstance(outcome, SimulationDivergedError)
     ended = [sim.scenario for sim, d in zip(sims, diverged, strict=True) if not d and sim.impacted]
     nominal_impacts_ft(ended)
