@@ -48,6 +48,8 @@ def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tup
     any rest is flown when the episode ends. Returns each env's
     ``(observation, reward, terminated, truncated, info)``.
     """
+    if len(envs) == 1:  # nothing to share the cores with: the single env's own step is the quickest
+        return [envs[0].step(actions[0])]
     durations = [env.begin_step(action) for env, action in zip(envs, actions, strict=True)]
     sims = [env.deployment for env in envs]
     outcomes = advance_many(sims, durations, stop_at_lock=True)
