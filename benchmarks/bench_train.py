@@ -3,9 +3,10 @@
 Run ``python benchmarks/bench_train.py [--steps N] [--beads B ...] [--json PATH]``. For each
 bead count it trains PPO with the default hyperparameters of ``TetherReelResidualRandom-v1``
 (``agents/hyperparams/ppo.yml``: the residual on the distribution-wide taper, the log-J
-reward, normalised observations) for ``N`` steps after a warm-up rollout, with one env in this process and
-with two envs in worker processes (``SubprocVecEnv``), and reports steps per second of
-the whole ``learn`` call (rollouts and gradient updates), the way training meets it.
+reward, normalised observations) for ``N`` steps after a warm-up rollout, with one env and
+with two envs stepped as one batch (``train.py``'s ``make_vec_env``,
+:class:`tether_env.sb3.TetherReelVecEnv`), and reports steps per second of the whole
+``learn`` call (rollouts and gradient updates), the way training meets it.
 """
 
 from __future__ import annotations

@@ -1,0 +1,120 @@
+"""PPO training throughput of this checkout against an earlier commit, measured side by side in one run.
+
+Run ``python benchmarks/bench_against.py [--baseline dc997bf] [--beads 100 25] [--envs 1 4 16]
+[--steps 8192] [--json PATH]``. It unpacks the baseline commit (``git archive``) into a
+scratch folder and, for each bead count, times PPO's ``learn`` (rollouts and gradient
+updates, no evaluation callback) there and here in turn, each in a fresh process with its
+own package on the path:
+
+- the baseline at its default of one env: ``TetherReelRandom-v0`` with its default PPO
+  hyperparameters and env arguments (``agents/hyperparams/ppo.yml`` of that commit), less
+  its spring switch (``action="taper"``, ``passive_law="taper:distribution"``, which does
+  not change the physics' cost);
+- this checkout with the same configuration: ``TetherReelResidualRandom-v1`` (the
+  distribution-wide taper scaled by the action), the privileged observation, the same
+  hyperparameters, with each number of sub-envs of ``--envs`` (batched,
+  :class:`tether_env.sb3.TetherReelVecEnv`).
+
+A rollout holds 1024 steps whatever the number of envs (``n_steps = 1024 / envs``, at least
+64), as in ``benchmarks/bench_train.py``. The figure is env steps per second of the whole
+``learn`` call, after a warm-up rollout that compiles or loads the compiled code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+MEASURE = """
+import json, sys, time
+import tether_env  # noqa: F401
+from agents.train import algorithm_kwargs, load_hyperparams, make_vec_env
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+env_id, overrides = sys.argv[1], json.loads(sys.argv[5])
+n_beads, n_envs, steps = (int(a) for a in sys.argv[2:5])
+params = load_hyperparams("ppo", env_id, {})
+env_kwargs = dict(params["env_kwargs"], n_beads=n_beads, **overrides)
+venv = VecNormalize(make_vec_env(env_id, env_kwargs, params["env_wrapper"], n_envs, 0), norm_reward=False)
+kwargs = algorithm_kwargs(params)
+kwargs["n_steps"] = max(64, 1024 // n_envs)
+model = PPO(params["policy"], venv, seed=0, device="cpu", **kwargs)
+model.learn(total_timesteps=kwargs["n_steps"] * n_envs)
+t0 = time.perf_counter()
+model.learn(total_timesteps=steps, reset_num_timesteps=False)
+print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0)}))
+"""
+
+BASELINE = ("TetherReelRandom-v0", {"action": "taper", "passive_law": "taper:distribution"})
+"""The baseline's env id and its env arguments changed from its defaults (no spring switch)."""
+OURS = ("TetherReelResidualRandom-v1", {"observation": "privileged"})
+"""This checkout's env id with the baseline's configuration."""
+
+
+def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: int, steps: int) -> float:
+    """Env steps per second of PPO's ``learn`` in a fresh process importing ``checkout``'s package."""
+    env = dict(os.environ, PYTHONPATH=str(checkout))
+    args = [env_id, str(n_beads), str(n_envs), str(steps), json.dumps(overrides)]
+    out = subprocess.run(
+        [sys.executable, "-c", MEASURE, *args], cwd=checkout, env=env, capture_output=True, text=True, check=False
+    )
+    if out.returncode != 0:
+        raise RuntimeError(f"measurement in {checkout} failed:\n{out.stderr[-3000:]}")
+    return float(json.loads(out.stdout.strip().splitlines()[-1])["steps_per_s"])
+
+
+def unpack(commit: str, folder: Path) -> Path:
+    """The tree of ``commit``, unpacked into ``folder``."""
+    archive = folder / "baseline.tar"
+    subprocess.run(["git", "archive", "--format=tar", "-o", str(archive), commit], cwd=REPO, check=True)
+    with tarfile.open(archive) as tar:
+        tar.extractall(folder / "tree", filter="data")
+    return folder / "tree"
+
+
+def cpu_model() -> str:
+    """The processor's name (Linux), or the machine type."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
+def main() -> None:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", default="dc997bf", help="the commit to compare with")
+    parser.add_argument("--beads", type=int, nargs="+", default=[100, 25], help="bead counts")
+    parser.add_argument("--envs", type=int, nargs="+", default=[1, 4, 16], help="sub-envs of this checkout")
+    parser.add_argument("--steps", type=int, default=8192, help="training steps per measurement")
+    parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
+    args = parser.parse_args()
+    out: dict = {"machine": f"{cpu_model()}, {os.cpu_count()} cores",
+                 "baseline": args.baseline, "steps": args.steps, "beads": {}}
+    with tempfile.TemporaryDirectory() as scratch:
+        baseline = unpack(args.baseline, Path(scratch))
+        for n_beads in args.beads:
+            row = {"baseline_1_env": measure(baseline, *BASELINE, n_beads, 1, args.steps)}
+            for n_envs in args.envs:
+                row[f"ours_{n_envs}_envs"] = measure(REPO, *OURS, n_beads, n_envs, args.steps)
+            row["best_ratio"] = max(v for k, v in row.items() if k.startswith("ours")) / row["baseline_1_env"]
+            out["beads"][str(n_beads)] = row
+            print(f"{n_beads} beads: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()), flush=True)
+    if args.json is not None:
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
