@@ -25,12 +25,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tarfile
 import tempfile
 from pathlib import Path
+
+from machine import machine
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -81,17 +82,6 @@ def unpack(commit: str, folder: Path) -> Path:
     return folder / "tree"
 
 
-def cpu_model() -> str:
-    """The processor's name (Linux), or the machine type."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.machine()
-
-
 def main() -> None:
     """Command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -101,7 +91,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=8192, help="training steps per measurement")
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
     args = parser.parse_args()
-    out: dict = {"machine": f"{cpu_model()}, {os.cpu_count()} cores",
+    out: dict = {"machine": machine(),
                  "baseline": args.baseline, "steps": args.steps, "beads": {}}
     with tempfile.TemporaryDirectory() as scratch:
         baseline = unpack(args.baseline, Path(scratch))

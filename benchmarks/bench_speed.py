@@ -36,21 +36,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from machine import cpu_model
 
 LINE_SECONDS = 10.0  # simulated time of the fixed-length line runs [s]
 COUPLING_S = 0.01  # MoorDyn coupling interval (one moordyn.Step call) [s]
 TARGET_DEPLOYMENT_WALL_S = 1.0
 TARGET_RATIO = 3.0
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def version(package: str) -> str:

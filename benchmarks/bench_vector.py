@@ -15,13 +15,12 @@ from __future__ import annotations
 import argparse
 import functools
 import json
-import os
-import platform
 import time
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from machine import machine
 
 import tether_env  # noqa: F401  (registers the envs)
 from tether_env.simulate import clear_nominal_cache
@@ -45,17 +44,6 @@ def steps_per_second(vector_env: gym.vector.VectorEnv, n_steps: int) -> float:
     return n_steps * vector_env.num_envs / wall
 
 
-def cpu_model() -> str:
-    """The processor's name (Linux), or the machine type."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.machine()
-
-
 def main() -> None:
     """Command line (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -64,7 +52,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=float, default=2.0, help="episodes per sub-env measured, on average")
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
     args = parser.parse_args()
-    out: dict = {"machine": f"{cpu_model()}, {os.cpu_count()} cores", "beads": {}}
+    out: dict = {"machine": machine(), "beads": {}}
     print(f"{'beads':>5} {'envs':>5} {'batch [steps/s]':>16} {'sync [steps/s]':>15} {'ratio':>6}")
     for n_beads in args.beads:
         rows = {}
