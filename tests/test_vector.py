@@ -155,3 +155,47 @@ def test_a_nominal_flight_flown_in_pieces_lands_where_it_lands_whole():
         advance_many([flight], [3.0])
     assert nominal_impact_ft(scenario) == whole
     assert nominal_flight(scenario) is None  # landed and cached
+
+
+def test_train_py_envs_with_the_log_reward_match_dummy_vec_env():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from agents.train import make_vec_env
+    from tether_env.wrappers import REWARD_WRAPPERS
+
+    kwargs = {"n_beads": 25, "observation": "privileged"}
+    batch = make_vec_env("TetherReelResidualRandom-v1", kwargs, "log_objective", 3, seed=4)
+    dummy = DummyVecEnv(
+        [lambda: Monitor(REWARD_WRAPPERS["log_objective"](gym.make("TetherReelResidualRandom-v1", **kwargs)))] * 3
+    )
+    dummy.seed(4)
+    obs, obs_ref = batch.reset(), dummy.reset()
+    np.testing.assert_array_equal(obs, obs_ref)
+    ended = 0
+    while ended < 4:
+        action = policy(obs)
+        obs, reward, done, info = batch.step(action)
+        obs_ref, reward_ref, done_ref, _ = dummy.step(action)
+        np.testing.assert_array_equal(obs, obs_ref)
+        np.testing.assert_array_equal(reward, reward_ref)
+        np.testing.assert_array_equal(done, done_ref)
+        ended += int(done.sum())
+    assert all("episode" in i for i, d in zip(info, done, strict=True) if d)  # the Monitor outside the batch
+
+
+def test_a_wrapper_that_changes_the_action_is_caught():
+    from tether_env.sb3 import TetherReelVecEnv
+    from tether_env.vector import batchable_env
+
+    class Halved(gym.ActionWrapper):
+        def action(self, action):
+            return 0.5 * action
+
+    batch = TetherReelVecEnv([lambda: Halved(batchable_env(n_beads=25))] * 2)
+    batch.reset()
+    with pytest.raises(RuntimeError, match="changed the action"):
+        batch.step(np.full((2, 1), 0.8, dtype=np.float32))
+    with pytest.raises(ValueError, match="batchable_env"):
+        TetherReelVecEnv([lambda: gym.make("TetherReel-v1", n_beads=25)])
