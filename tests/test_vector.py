@@ -199,3 +199,7 @@ def test_a_wrapper_that_changes_the_action_is_caught():
         batch.step(np.full((2, 1), 0.8, dtype=np.float32))
     with pytest.raises(ValueError, match="batchable_env"):
         TetherReelVecEnv([lambda: gym.make("TetherReel-v1", n_beads=25)])
+
+
+def test_a_batch_with_a_coarse_tail_matches_the_single_envs_with_it():
+    assert len(fly_both("TetherReelResidualRandom-v1", 3, 4, n_beads=25, tail_beads=6)) >= 4

@@ -112,6 +112,7 @@ a step count: an episode that has not reached the ground after ``max_flight_time
 | `observation`        | `"sensor"`       | `"sensor"` or `"privileged"`                                        |
 | `objective`          | the paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
 | `max_flight_time_s`  | 300              | truncation by flight time [s], in (0, 1e4]                          |
+| `tail_beads`         | None             | None, or beads [2, 2000] of the settled end of a flight (`tail`)    |
 | `render_mode`        | None             | None, `"rgb_array"` or `"human"`                                    |
 
 Every bad argument raises ``ValueError`` naming it, an unknown one too.
@@ -141,6 +142,7 @@ from .laws import ReelLaw
 from .metrics import DIVERGED_J, compute_metrics, objective_term
 from .params import ObjectiveParams, Scenario, ScenarioRanges, check_range
 from .simulate import Deployment, SimulationDivergedError, nominal_impact_ft
+from .tail import check_tail_beads, fly_tail, nominal_impact_with_tail_ft, tail_result
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 
 SENSOR_SCALES = {
@@ -163,7 +165,7 @@ PRIVILEGED_SCALES = {
 PRIVILEGED_HIGH = np.full(4, 100.0)
 ARGUMENTS = (
     "scenario", "randomize", "ranges", "design_point_fraction", "control_interval_s", "n_beads", "interface",
-    "passive_law", "observation", "objective", "max_flight_time_s", "render_mode",
+    "passive_law", "observation", "objective", "max_flight_time_s", "tail_beads", "render_mode",
 )
 """The constructor's arguments (see the module docstring's Arguments table)."""
 SCENARIO_SAMPLING_ARGUMENTS = ("randomize", "ranges", "design_point_fraction")
@@ -191,6 +193,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         observation: str = "sensor",
         objective: ObjectiveParams | None = None,
         max_flight_time_s: float = 300.0,
+        tail_beads: int | None = None,
         render_mode: str | None = None,
         **unknown: Any,
     ) -> None:
@@ -212,6 +215,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         if objective is not None and not isinstance(objective, ObjectiveParams):
             raise ValueError(f"objective must be an ObjectiveParams, got {objective!r}")
         check_range("max_flight_time_s", max_flight_time_s, 0.0, 1e4, low_open=True)
+        self.tail_beads = check_tail_beads(tail_beads)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         try:
@@ -239,6 +243,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = spaces.Box(self._obs_low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self.scenario = self.base_scenario
         self.sim: Deployment | None = None
+        self._tail: Deployment | None = None
         self._terms = dict.fromkeys(TERMS, 0.0)
         self._done = False
         self._renderer: Any = None
@@ -282,6 +287,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         else:
             self.scenario = self.base_scenario
         self.sim = Deployment(self.scenario, self.passive_law)
+        self._tail = None
         if self.control_interval_s < self.sim.dt * (1 - 1e-9):
             raise ValueError(
                 f"control_interval_s must be at least the physics step {self.sim.dt:.3g} s, "
@@ -322,7 +328,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         try:
             status = sim.advance(duration_s, stop_at_lock=True)
             if status == dyn.STATUS_LOCKED:  # no authority left: fly to impact (or the time limit)
-                sim.advance(self.flight_time_left_s)
+                self.fly_rest()
         except SimulationDivergedError:
             diverged = True
         return self.end_step(diverged)
@@ -344,6 +350,18 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             raise RuntimeError("call reset() before step()")
         return self.sim
 
+    def fly_rest(self) -> None:
+        """Once the reel has locked: the rest of the flight, to impact or the time limit.
+
+        At the env's own count, or with ``tail_beads`` its settled end on a coarse line
+        (:func:`tether_env.tail.fly_tail`).
+        """
+        sim = self.deployment
+        if self.tail_beads is None:
+            sim.advance(self.flight_time_left_s)
+        else:
+            self._tail = fly_tail(sim, self.tail_beads, self.max_flight_time_s, self.objective)
+
     @property
     def flight_time_left_s(self) -> float:
         """Flight time left before the episode is truncated [s]."""
@@ -358,9 +376,14 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         sim = self.sim
         assert sim is not None
         final: dict[str, float] | None = None
-        if not diverged and sim.impacted:
+        end = self._tail if self._tail is not None else sim
+        if not diverged and end.impacted:
             try:
-                final = compute_metrics(sim.result(), nominal_impact_ft(self.scenario), self.objective)
+                if self.tail_beads is None:
+                    nominal = nominal_impact_ft(self.scenario)
+                else:
+                    nominal = nominal_impact_with_tail_ft(self.scenario, self.tail_beads)
+                final = compute_metrics(tail_result(sim, self._tail), nominal, self.objective)
             except SimulationDivergedError:
                 diverged = True
         if final is not None:
@@ -383,7 +406,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = float(sum(reward_terms.values()))
         self._terms = new
         terminated = diverged or final is not None
-        truncated = not terminated and sim.time_s >= self.max_flight_time_s - 0.5 * sim.dt
+        truncated = not terminated and end.time_s >= self.max_flight_time_s - 0.5 * end.dt
         self._done = terminated or truncated
         info = self._info(reward_terms)
         info["diverged"] = diverged

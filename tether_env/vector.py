@@ -55,13 +55,24 @@ def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tup
     outcomes = advance_many(sims, durations, stop_at_lock=True)
     diverged = [isinstance(o, SimulationDivergedError) for o in outcomes]
     locked = [i for i, o in enumerate(outcomes) if not diverged[i] and o == dyn.STATUS_LOCKED]
+    for i in [i for i in locked if envs[i].tail_beads is not None]:  # a coarse tail: short, flown alone
+        try:
+            envs[i].fly_rest()
+        except SimulationDivergedError:
+            diverged[i] = True
+    locked = [i for i in locked if envs[i].tail_beads is None]
     # the rest of the flight of each env whose reel locked, and a piece of every no-brake flight, together
-    nominal = [f for f in dict.fromkeys(nominal_flight(env.scenario) for env in envs) if f is not None]
+    full = [env.scenario for env in envs if env.tail_beads is None]  # a coarse tail has its own no-brake run
+    nominal = [f for f in dict.fromkeys(nominal_flight(s) for s in full) if f is not None]
     flights = [sims[i] for i in locked] + nominal
     durations = [envs[i].flight_time_left_s for i in locked] + [NOMINAL_CHUNK_S] * len(nominal)
     for i, outcome in zip(locked, advance_many(flights, durations), strict=False):
         diverged[i] = isinstance(outcome, SimulationDivergedError)
-    ended = [sim.scenario for sim, d in zip(sims, diverged, strict=True) if not d and sim.impacted]
+    ended = [
+        env.scenario
+        for env, sim, d in zip(envs, sims, diverged, strict=True)
+        if not d and sim.impacted and env.tail_beads is None
+    ]
     nominal_impacts_ft(ended)
     return [env.end_step(d) for env, d in zip(envs, diverged, strict=True)]
 

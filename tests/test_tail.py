@@ -1,0 +1,50 @@
+"""The coarse tail (tether_env.tail): an approximation of the settled end of a flight, held to the full one."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import tether_env  # noqa: F401
+from agents.tail_check import main as validate
+from tether_env.tail import nominal_impact_with_tail_ft
+
+
+def fly(env, seed):
+    env.reset(seed=seed)
+    done = False
+    while not done:
+        _, _, terminated, truncated, info = env.step(env.neutral_action)
+        done = terminated or truncated
+    return info["metrics"]
+
+
+@pytest.mark.parametrize("tail_beads", [0, 1, 2.5, "10", True])
+def test_a_bad_tail_is_a_clear_error(tail_beads):
+    with pytest.raises(ValueError, match="tail_beads"):
+        gym.make("TetherReelRandom-v1", tail_beads=tail_beads)
+
+
+def test_the_tail_leaves_the_deployment_window_alone_and_j_within_its_bound():
+    full = gym.make("TetherReelResidualRandom-v1", n_beads=25).unwrapped
+    tail = gym.make("TetherReelResidualRandom-v1", n_beads=25, tail_beads=6).unwrapped
+    for seed in range(8):
+        exact, approximate = fly(full, seed), fly(tail, seed)
+        for key in ("t_steady_s", "max_tension_lbf", "max_follower_accel_g", "snatch_time_s"):
+            assert approximate[key] == exact[key], key
+        assert approximate["objective_J"] == pytest.approx(exact["objective_J"], rel=1e-3)
+        assert abs(approximate["miss_distance_ft"] - exact["miss_distance_ft"]) < 1.0
+        assert approximate["impact_range_ft"] != exact["impact_range_ft"]  # the tail did fly: not the full flight
+
+
+def test_the_validation_command_writes_its_bounds(tmp_path):
+    nominal_impact_with_tail_ft.cache_clear()
+    out = tmp_path / "tail.json"
+    assert validate(["--scenarios", "3", "--beads", "25", "--tail-beads", "6", "--json", str(out)]) == 0
+    import json
+
+    report = json.loads(out.read_text())
+    assert report["scenarios"] == 3
+    assert np.isfinite(report["objective_J"]["max_relative"])
+    assert report["t_steady_s"]["max_abs"] == 0.0
