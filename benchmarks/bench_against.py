@@ -13,7 +13,8 @@ own package on the path:
 - this checkout with the same configuration: ``TetherReelResidualRandom-v1`` (the
   distribution-wide taper scaled by the action), the privileged observation, the same
   hyperparameters, with each number of sub-envs of ``--envs`` (batched,
-  :class:`tether_env.sb3.TetherReelVecEnv`).
+  :class:`tether_env.sb3.TetherReelVecEnv`), the full flight, and then with the coarse
+  tail of ``--tail-beads`` beads (:mod:`tether_env.tail`; 0 leaves it out).
 
 A rollout holds 1024 steps whatever the number of envs (``n_steps = 1024 / envs``, at least
 64), as in ``benchmarks/bench_train.py``. The figure is env steps per second of the whole
@@ -88,6 +89,7 @@ def main() -> None:
     parser.add_argument("--baseline", default="dc997bf", help="the commit to compare with")
     parser.add_argument("--beads", type=int, nargs="+", default=[100, 25], help="bead counts")
     parser.add_argument("--envs", type=int, nargs="+", default=[1, 4, 16], help="sub-envs of this checkout")
+    parser.add_argument("--tail-beads", type=int, default=10, help="beads of the coarse tail (0: not measured)")
     parser.add_argument("--steps", type=int, default=8192, help="training steps per measurement")
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
     args = parser.parse_args()
@@ -99,6 +101,9 @@ def main() -> None:
             row = {"baseline_1_env": measure(baseline, *BASELINE, n_beads, 1, args.steps)}
             for n_envs in args.envs:
                 row[f"ours_{n_envs}_envs"] = measure(REPO, *OURS, n_beads, n_envs, args.steps)
+            for n_envs in args.envs if args.tail_beads else []:
+                tail = {**OURS[1], "tail_beads": args.tail_beads}
+                row[f"ours_{n_envs}_envs_tail"] = measure(REPO, OURS[0], tail, n_beads, n_envs, args.steps)
             row["best_ratio"] = max(v for k, v in row.items() if k.startswith("ours")) / row["baseline_1_env"]
             out["beads"][str(n_beads)] = row
             print(f"{n_beads} beads: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()), flush=True)
