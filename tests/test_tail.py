@@ -48,3 +48,17 @@ def test_the_validation_command_writes_its_bounds(tmp_path):
     assert report["scenarios"] == 3
     assert np.isfinite(report["objective_J"]["max_relative"])
     assert report["t_steady_s"]["max_abs"] == 0.0
+
+
+@pytest.mark.parametrize("max_flight_time_s", [12.0, 30.0])  # before the follower settles, and after
+def test_a_flight_cut_short_with_a_tail_is_truncated_as_without(max_flight_time_s):
+    outcomes = []
+    for tail_beads in (None, 6):
+        env = gym.make("TetherReel-v1", n_beads=25, tail_beads=tail_beads, max_flight_time_s=max_flight_time_s)
+        env.reset(seed=0)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(env.unwrapped.neutral_action)
+            done = terminated or truncated
+        outcomes.append((terminated, truncated, info["metrics"]))
+    assert outcomes[0] == outcomes[1] == (False, True, None)

@@ -94,9 +94,10 @@ def fly_tail(
     """
     if not sim.locked:
         raise ValueError("fly_tail needs a deployment whose reel has locked")
-    while not sim.impacted and sim.time_s < max_time_s and not settled(sim, objective):
+    end_s = max_time_s - 0.5 * sim.dt  # the last whole step
+    while not sim.impacted and sim.time_s < end_s and not settled(sim, objective):
         sim.advance(min(CHECK_S, max_time_s - sim.time_s))
-    if sim.impacted or sim.time_s >= max_time_s:
+    if sim.impacted or sim.time_s >= end_s:
         return None
     tail = coarse_line(sim, tail_beads)
     tail.advance(max(max_time_s - tail.time_s, 0.0))
