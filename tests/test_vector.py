@@ -113,19 +113,12 @@ def test_deployments_advanced_together_match_each_advanced_alone():
         np.testing.assert_array_equal(a.result().element_tension_lbf, b.result().element_tension_lbf)
 
 
-def test_the_sb3_batch_matches_dummy_vec_env():
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
-    from tether_env.sb3 import TetherReelVecEnv
-
-    batch = TetherReelVecEnv.from_id("TetherReelResidualRandom-v1", 3, n_beads=25)
-    dummy = DummyVecEnv([lambda: gym.make("TetherReelResidualRandom-v1", n_beads=25) for _ in range(3)])
-    batch.seed(5)
-    dummy.seed(5)
+def step_both(batch, dummy, episodes: int) -> tuple[list, np.ndarray]:
+    """Step an SB3 batch and DummyVecEnv side by side until ``episodes`` have ended; the last infos and dones."""
     obs, obs_ref = batch.reset(), dummy.reset()
+    np.testing.assert_array_equal(obs, obs_ref)
     ended = 0
-    while ended < 6:
+    while ended < episodes:
         action = policy(obs)
         obs, reward, done, info = batch.step(action)
         obs_ref, reward_ref, done_ref, info_ref = dummy.step(action)
@@ -138,6 +131,20 @@ def test_the_sb3_batch_matches_dummy_vec_env():
                 np.testing.assert_array_equal(got["terminal_observation"], want["terminal_observation"])
                 assert got["metrics"] == want["metrics"]
         ended += int(done.sum())
+    return info, done
+
+
+def test_the_sb3_batch_matches_dummy_vec_env():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from tether_env.sb3 import TetherReelVecEnv
+
+    batch = TetherReelVecEnv.from_id("TetherReelResidualRandom-v1", 3, n_beads=25)
+    dummy = DummyVecEnv([lambda: gym.make("TetherReelResidualRandom-v1", n_beads=25) for _ in range(3)])
+    batch.seed(5)
+    dummy.seed(5)
+    step_both(batch, dummy, episodes=6)
     with pytest.raises(ValueError, match="env_id"):
         TetherReelVecEnv.from_id("CartPole-v1")
 
@@ -171,17 +178,7 @@ def test_train_py_envs_with_the_log_reward_match_dummy_vec_env():
         [lambda: Monitor(REWARD_WRAPPERS["log_objective"](gym.make("TetherReelResidualRandom-v1", **kwargs)))] * 3
     )
     dummy.seed(4)
-    obs, obs_ref = batch.reset(), dummy.reset()
-    np.testing.assert_array_equal(obs, obs_ref)
-    ended = 0
-    while ended < 4:
-        action = policy(obs)
-        obs, reward, done, info = batch.step(action)
-        obs_ref, reward_ref, done_ref, _ = dummy.step(action)
-        np.testing.assert_array_equal(obs, obs_ref)
-        np.testing.assert_array_equal(reward, reward_ref)
-        np.testing.assert_array_equal(done, done_ref)
-        ended += int(done.sum())
+    info, done = step_both(batch, dummy, episodes=4)
     assert all("episode" in i for i, d in zip(info, done, strict=True) if d)  # the Monitor outside the batch
 
 

@@ -34,7 +34,7 @@ SETTLED_S = 2.0
 CHECK_S = 0.5
 """Flight between two checks of whether the follower has settled [s]."""
 DEFAULT_TAIL_BEADS = 10
-"""Beads of the coarse tail (impact points within 0.2 ft of the full flight's on 12 scenarios)."""
+"""Beads of the coarse tail (miss distances within 0.23 ft of the full flight's on 500 scenarios)."""
 
 
 def check_tail_beads(tail_beads: int | None) -> int | None:
