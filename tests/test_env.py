@@ -815,7 +815,8 @@ def test_registration():
     for env_id in ENV_IDS:
         spec = gym.spec(env_id)
         assert spec.max_episode_steps is None  # the env truncates by flight time
-        assert spec.entry_point == "tether_env.env:TetherReelEnv"
+        assert spec.entry_point == "tether_env.vector:batchable_env"  # batchable by any tool that makes it
+        assert isinstance(gym.make(env_id, n_beads=10).unwrapped, tether_env.env.TetherReelEnv)
         assert spec.kwargs == ENV_KWARGS[env_id]
         assert gym.envs.registration.EnvSpec.from_json(spec.to_json()) == spec  # every spec serialises
 

@@ -4,7 +4,11 @@ Each variant is an id with its arguments, as Gymnasium registers ``LunarLanderCo
 the brake force (the headline action), the rate set-point and the residual on the
 distribution-wide taper, each at the design point and randomised. Interfaces are given
 by their JSON-ready specification (:func:`tether_env.interfaces.interface_from_spec`), so
-every spec serialises. No ``max_episode_steps``: the env truncates by flight time. Each id's
+every spec serialises. No ``max_episode_steps``: the env truncates by flight time. ``gym.make``
+builds :func:`tether_env.vector.batchable_env`: the :class:`~tether_env.env.TetherReelEnv`
+(``env.unwrapped``) in a layer that steps it unchanged until a batch has stepped it, so
+the envs any tool makes from an id (the RL Zoo's, SB3's ``make_vec_env``) can be batched
+(:class:`tether_env.sb3.TetherReelVecEnv`). Each id's
 ``vector_entry_point`` is :class:`tether_env.vector.TetherReelVectorEnv`, so
 ``gym.make_vec(id, num_envs=N)`` steps the N envs' physics in one batch.
 """
@@ -38,7 +42,7 @@ def register_envs() -> None:
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
-                entry_point="tether_env.env:TetherReelEnv",
+                entry_point="tether_env.vector:batchable_env",
                 vector_entry_point="tether_env.vector:TetherReelVectorEnv",
                 kwargs=kwargs,
             )
