@@ -1,4 +1,4 @@
-"""SB3 callbacks of training: J of finished episodes, and evaluation beside the fixed laws."""
+"""SB3 pieces of training: J of finished episodes, the pinned evaluation env, and J beside the fixed laws."""
 
 from __future__ import annotations
 
@@ -11,13 +11,14 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from tether_env.env import SCENARIO_SAMPLING_ARGUMENTS
 from tether_env.params import Scenario
+from tether_env.wrappers import ObjectiveReturn, PinnedScenarios
 
-from .evaluate import episode_J, evaluate, run_episode, scenario_conditions, summarize
+from .evaluate import episode_J, evaluate, scenario_conditions, summarize
 from .scenarios import scenario_set
-from .trained import TrainedPolicy
 
 LOGGED_METRICS = ("objective_J", "J_accel", "J_steady", "J_load", "J_miss", "max_tension_lbf",
                   "max_follower_accel_g", "t_steady_s", "miss_distance_ft")
@@ -39,97 +40,127 @@ class EpisodeObjectiveLogger(BaseCallback):
         return True
 
 
-class ObjectiveEvaluation(BaseCallback):
-    """Every ``eval_freq`` steps: fly the first scenarios of the validation set and keep the best model.
+def validation_scenarios(env_id: str, env_kwargs: dict[str, Any], count: int) -> list[Scenario]:
+    """What an evaluation flies: the first ``count`` of the validation set, or a fixed-scenario env's own scenario."""
+    spec = {**gym.spec(env_id).kwargs, **env_kwargs}
+    probe = gym.make(env_id, **{k: v for k, v in env_kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS})
+    base = probe.unwrapped
+    probe.close()
+    if spec.get("randomize", False):
+        return scenario_set("validation", first=count, n_beads=base.n_beads)  # type: ignore[attr-defined]
+    return [base.base_scenario]  # type: ignore[attr-defined]
 
-    Logs the mean and median J and the mean of each metric (``eval/``), the baselines'
-    mean J on the same scenarios and the agent's win rate against each, writes
-    ``evaluations.json`` in the run folder and saves ``best_model.zip`` (by mean J, an
-    episode without metrics counting :data:`~tether_env.metrics.DIVERGED_J`) with its
-    statistics. A randomised env flies the first ``n_scenarios`` of the validation set
-    (:mod:`agents.scenarios`), a fixed-scenario one its own scenario. SB3's
-    ``EvalCallback`` ranks by mean return; the package ranks by the paper's J on pinned
-    scenarios beside the fixed laws, which it lacks.
+
+class ValidationVecEnv(DummyVecEnv):
+    """``DummyVecEnv`` flying pinned scenarios in order, every ``reset`` from the first, each return ``-J``.
+
+    Sub-env ``i`` flies a contiguous block of the scenarios, of the size SB3's
+    ``evaluate_policy`` asks of it (``(n + i) // num_envs`` episodes), so an
+    evaluation of ``n`` episodes flies each scenario once. Each sub-env is the env
+    (:class:`~tether_env.wrappers.PinnedScenarios` innermost), the training env wrapper
+    and :class:`~tether_env.wrappers.ObjectiveReturn`, and no ``Monitor``: SB3's
+    ``evaluate_policy`` would take the Monitor's return, rounded to 1e-6 (the VecEnv's
+    float32 rewards keep 7 digits of any J). SB3's evaluation
+    and the RL Zoo's Optuna objective then rank by mean J on fixed scenarios; they know
+    neither pinned scenarios nor J.
+    """
+
+    def __init__(self, env_id: str, env_kwargs: dict[str, Any], scenarios: Sequence[Scenario], num_envs: int = 1,
+                 wrapper: Callable[[gym.Env], gym.Env] | None = None) -> None:
+        n = len(scenarios)
+        if not 1 <= num_envs <= n:
+            raise ValueError(f"num_envs must be in [1, {n}] (the scenarios), got {num_envs!r}")
+        sizes = [(n + i) // num_envs for i in range(num_envs)]
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+        blocks = [list(scenarios[s:s + k]) for s, k in zip(starts, sizes, strict=True)]
+        physics = {k: v for k, v in env_kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS}
+        self.pinned = [PinnedScenarios(gym.make(env_id, **physics), block) for block in blocks]
+        self.scenarios = list(scenarios)
+
+        def make(i: int) -> Callable[[], gym.Env]:
+            def thunk() -> gym.Env:
+                env: gym.Env = self.pinned[i]
+                if wrapper is not None:
+                    env = wrapper(env)
+                return ObjectiveReturn(env)
+            return thunk
+
+        super().__init__([make(i) for i in range(num_envs)])
+
+    def reset(self) -> Any:
+        """Rewind every sub-env to the first scenario of its block, and reset."""
+        for env in self.pinned:
+            env.rewind()
+        return super().reset()
+
+    def finished_metrics(self) -> list[dict[str, Any] | None]:
+        """The metrics of the episodes flown since the last reset, one per scenario in order (``None``: no metrics)."""
+        out: list[dict[str, Any] | None] = []
+        for env in self.pinned:
+            if len(env.finished) < len(env.scenarios):
+                raise RuntimeError("an evaluation ended before every scenario was flown")
+            out += env.finished[: len(env.scenarios)]
+        return out
+
+
+def _validation_env(venv: Any) -> ValidationVecEnv:
+    while not isinstance(venv, ValidationVecEnv):
+        if not hasattr(venv, "venv"):
+            raise ValueError(f"the evaluation env is not a ValidationVecEnv: {venv!r}")
+        venv = venv.venv
+    return venv
+
+
+class ObjectiveRecord(BaseCallback):
+    """After each evaluation of SB3's ``EvalCallback`` (its ``callback_after_eval``): J beside the fixed laws.
+
+    Reads each scenario's metrics from the evaluation env (a :class:`ValidationVecEnv`),
+    flies the fixed laws once as passive laws on the same scenarios, logs the mean and
+    median J, each metric's mean, each law's mean J and the win rate against it (``eval/``)
+    and writes ``evaluations.json`` in the run folder. SB3's callback records returns
+    only; the package compares J with the fixed laws on pinned scenarios.
 
     Parameters
     ----------
-    env_id, env_kwargs
-        The env the agent trains on (without reward transform).
     run_dir : Path
         The run folder.
-    eval_freq : int
-        Steps between evaluations (<= 0: never).
-    n_scenarios : int
-        Scenarios of the validation set to fly (randomised envs).
+    env_id, env_kwargs
+        The evaluation env.
     baselines : sequence of str
-        Fixed laws (specifications of :mod:`agents.evaluate`) flown as passive laws beside the agent.
-    save_best : callable
-        ``save_best(model, path)`` saves a model with its statistics.
-    resume : bool
-        Continue the run folder's ``evaluations.json``: its history is kept and a model
-        is saved as the best only if it beats every earlier evaluation.
+        Fixed laws (specifications of :mod:`agents.evaluate`) flown beside the agent.
+    resume_steps : int, optional
+        A run resumed from this step count: the evaluations of the run folder's
+        ``evaluations.json`` up to it are kept.
     """
 
-    def __init__(
-        self,
-        env_id: str,
-        env_kwargs: dict[str, Any],
-        run_dir: Path,
-        *,
-        eval_freq: int,
-        n_scenarios: int,
-        baselines: Sequence[str],
-        save_best: Callable[[Any, Path], None],
-        resume: bool = False,
-    ) -> None:
+    def __init__(self, run_dir: Path, env_id: str, env_kwargs: dict[str, Any], baselines: Sequence[str], *,
+                 resume_steps: int | None = None) -> None:
         super().__init__()
-        self.env_id, self.env_kwargs, self.run_dir = env_id, dict(env_kwargs), run_dir
-        self.eval_freq, self.save_best = eval_freq, save_best
-        physics = {k: v for k, v in self.env_kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS}
-        self.env = gym.make(env_id, **physics)
-        base = self.env.unwrapped
-        randomized = {**gym.spec(env_id).kwargs, **self.env_kwargs}.get("randomize", False)
-        if randomized:
-            self.scenarios: list[Scenario] = scenario_set(
-                "validation", first=n_scenarios, n_beads=base.n_beads  # type: ignore[attr-defined]
-            )
-        else:
-            self.scenarios = [base.base_scenario]  # type: ignore[attr-defined]
+        self.run_dir, self.env_id, self.env_kwargs = run_dir, env_id, dict(env_kwargs)
         self.baseline_specs = tuple(baselines)
         self.baselines: dict[str, dict[str, Any]] = {}
-        self.best = math.inf
         self.history: list[dict[str, Any]] = []
-        self.last_eval = 0
         record = run_dir / "evaluations.json"
-        if resume and record.is_file():
-            self.history = json.loads(record.read_text())["evaluations"]
-            self.best = min((e["objective_J_mean"] for e in self.history), default=math.inf)
+        if resume_steps is not None and record.is_file():
+            saved = json.loads(record.read_text())
+            self.history = [e for e in saved["evaluations"] if e["timesteps"] <= resume_steps]
+            self.baselines = saved["baselines"]
 
-    def _fly_baselines(self) -> None:
+    def _fly_baselines(self, scenarios: list[Scenario]) -> None:
         kwargs = {k: v for k, v in self.env_kwargs.items() if k not in ("passive_law", "interface")}
         for spec in self.baseline_specs:
-            out = evaluate(spec, self.scenarios, env_id=self.env_id, env_kwargs=kwargs)
+            out = evaluate(spec, scenarios, env_id=self.env_id, env_kwargs=kwargs)
             self.baselines[spec] = {"summary": out["summary"], "objective_J": [episode_J(e) for e in out["episodes"]]}
 
-    def _policy(self) -> TrainedPolicy:
-        venv = self.model.get_vec_normalize_env()
-        obs_rms = venv.obs_rms if venv is not None and venv.norm_obs else None
-        return TrainedPolicy(self.model, obs_rms, venv.clip_obs if venv is not None else 10.0)
-
-    def evaluate_model(self) -> tuple[dict[str, Any], list[float]]:
-        """The current model (deterministic) on the evaluation set: summary and each episode's J."""
-        policy = self._policy()
-        episodes = [run_episode(self.env, policy, seed=i, scenario=s) for i, s in enumerate(self.scenarios)]
-        return summarize(episodes), [episode_J(e) for e in episodes]
-
     def _on_step(self) -> bool:
-        if self.eval_freq <= 0 or self.num_timesteps - self.last_eval < self.eval_freq:
-            return True
-        self.last_eval = self.num_timesteps
+        venv = _validation_env(self.parent.eval_env)  # type: ignore[union-attr]
+        metrics = venv.finished_metrics()
+        episodes = [{"metrics": m, "diverged": m is None, "truncated": False} for m in metrics]
+        js = [episode_J(e) for e in episodes]
         if not self.baselines:
-            self._fly_baselines()
-        summary, js = self.evaluate_model()
+            self._fly_baselines(venv.scenarios)
         mean_j = float(np.mean(js))
+        summary = summarize(episodes)
         self.logger.record("eval/objective_J_mean", mean_j)
         self.logger.record("eval/objective_J_median", float(np.median(js)))
         for key in LOGGED_METRICS[1:]:
@@ -143,13 +174,11 @@ class ObjectiveEvaluation(BaseCallback):
             self.logger.record(f"eval/win_rate_vs_{name}", wins[spec])
         self.history.append({"timesteps": self.num_timesteps, "objective_J_mean": mean_j, "objective_J": js,
                              "win_rate": wins, "summary": summary})
-        record = {"scenarios": [scenario_conditions(s) for s in self.scenarios], "baselines": self.baselines,
+        record = {"scenarios": [scenario_conditions(s) for s in venv.scenarios], "baselines": self.baselines,
                   "evaluations": self.history}
         (self.run_dir / "evaluations.json").write_text(json.dumps(record, indent=1) + "\n")
-        if mean_j < self.best:
-            self.best = mean_j
-            self.save_best(self.model, self.run_dir / "best_model.zip")
+        best = min(e["objective_J_mean"] for e in self.history)
         baseline_text = ", ".join(f"{s} {np.mean(b['objective_J']):.4g}" for s, b in self.baselines.items())
-        print(f"eval at {self.num_timesteps} steps: mean J {mean_j:.4g} (best {self.best:.4g}); {baseline_text}",
+        print(f"eval at {self.num_timesteps} steps: mean J {mean_j:.4g} (best {best:.4g}); {baseline_text}",
               flush=True)
         return True

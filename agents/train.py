@@ -1,228 +1,74 @@
-"""Train a Stable-Baselines3 agent on the tether reel: ``python train.py --algo ppo``.
+"""Train through the RL Zoo: ``python train.py --algo ppo`` is ``python -m rl_zoo3.train`` with this package's defaults.
 
-The flags follow the RL Zoo's names. Hyperparameters come from
-``agents/hyperparams/<algo>.yml``, keyed by env id, and ``--hyperparams`` overrides them
-(``key:value`` pairs, values read as YAML, or the path of a YAML file). Besides the
-algorithm's own arguments the YAML may hold ``n_timesteps``, ``policy``, ``n_envs``,
-``normalize`` (``true`` or VecNormalize's arguments), ``env_wrapper`` (a reward transform
-of :mod:`tether_env.wrappers`) and ``env_kwargs``; learning rates may be ``lin_<value>``
-(linear decay to zero).
+Every flag of the Zoo's train script works (``python train.py --help`` lists them all):
+hyperparameter files, ``--hyperparams`` overrides, schedules (``lin_3e-4``),
+normalisation, ``--save-freq`` checkpoints, ``--eval-freq``, ``-i`` (train a trained
+agent on), ``--optimize`` with ``--n-trials``, ``--storage`` and ``--study-name``, ``-tb``,
+``--track``. Its other scripts read the run folders it writes (``python -m rl_zoo3.enjoy
+--algo ppo --env ID --gym-packages tether_env -f logs``, ``record_video``, ``plots``,
+``push_to_hub``). The defaults that differ from the Zoo's are :data:`DEFAULTS`: this
+package's env, its hyperparameter files (``agents/hyperparams/<algo>.yml``), seed 0 and
+the CPU.
 
-A run writes to ``<log-folder>/<algo>/<env>_<n>/``:
+What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of it):
 
-- ``config.json``: the resolved configuration, seed, env arguments, command and git revision;
-- ``final_model.zip`` and ``best_model.zip`` (by the evaluation's mean J), each with its
-  ``*.vecnormalize.pkl`` normalisation statistics;
-- ``checkpoints/rl_model_<steps>_steps.zip`` with ``rl_model_vecnormalize_<steps>_steps.pkl``
-  (and the replay buffer of off-policy algorithms) every ``--save-freq`` steps, on Ctrl-C
-  and at the end;
-- ``evaluations.json``: every evaluation's J and metrics, beside the baselines';
-- TensorBoard logs (``tensorboard --logdir <run>``): SB3's, J and each objective term of
-  finished training episodes (``episode/``), and the evaluations (``eval/``).
-
-The evaluation flies the first ``--eval-episodes`` scenarios of the validation set
-(:mod:`agents.scenarios`) with the current policy (deterministic) and, once, the
-distribution-wide designs of the fixed laws as passive laws on the same scenarios.
-``--resume PATH`` continues a run from one of its checkpoints to the requested step count.
+- the training envs step their physics as one batch (:class:`tether_env.sb3.TetherReelVecEnv`,
+  each sub-env's results those of a single env) unless ``--vec-env subproc`` is asked for;
+- every evaluation flies the same pinned scenarios, the first ``--eval-episodes`` of the
+  validation set (:mod:`agents.scenarios`), and its return is ``-J``
+  (:class:`tether_env.wrappers.ObjectiveReturn`): the Zoo's ``best_model.zip`` is the one
+  with the lowest mean J on them, and an ``--optimize`` study's objective is minus that
+  mean J;
+- ``evaluations.json``: each evaluation's J per scenario, beside the fixed laws'
+  (:data:`BASELINES`, flown once as passive laws) and the win rate against each
+  (:class:`agents.callbacks.ObjectiveRecord`), and J of the training episodes in TensorBoard;
+- checkpoints (``rl_model_<steps>_steps.zip``) carry the normalisation statistics and the
+  replay buffer, are written whole even when Ctrl-C or SIGTERM lands during the write, and
+  a stopped run writes one last checkpoint and exits with status 130;
+- ``--resume CHECKPOINT`` continues a run in its own folder to ``-n`` steps, with its
+  configuration, statistics, replay buffer and evaluation history.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import json
-import os
-import shlex
+import re
 import signal
-import subprocess
 import sys
-import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import yaml
 
-import tether_env  # noqa: F401  (registers the envs)
-
-from .trained import ALGORITHMS, algorithm_class
-
 HYPERPARAMS_DIR = Path(__file__).with_name("hyperparams")
-SPECIAL_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "env_wrapper", "env_kwargs")
-"""Hyperparameter keys read by this script rather than passed to the algorithm."""
+DEFAULT_ENV = "TetherReelResidualRandom-v1"
+DEFAULTS = {
+    "--env": DEFAULT_ENV,
+    "--gym-packages": "tether_env",
+    "--seed": "0",
+    "--device": "cpu",
+    "--eval-freq": "20000",
+    "--eval-episodes": "20",
+}
+"""The Zoo's flags whose defaults this package sets (``--conf-file`` too: ``agents/hyperparams/<algo>.yml``)."""
 BASELINES = ("llm:distribution", "lrm:distribution", "taper:distribution")
 """Fixed laws evaluated beside the agent (flown as passive laws), on the same scenarios."""
 
 
-# -- configuration -------------------------------------------------------------------------
-def parse_pairs(items: Sequence[str] | None, flag: str) -> dict[str, Any]:
-    """``key:value`` pairs (values as YAML), or one YAML file path, into a dict."""
-    out: dict[str, Any] = {}
-    for item in items or ():
-        if ":" not in item and Path(item).is_file():
-            loaded = yaml.safe_load(Path(item).read_text()) or {}
-            if not isinstance(loaded, dict):
-                raise ValueError(f"{flag}: {item} must hold a mapping")
-            out.update(loaded)
-            continue
-        key, sep, value = item.partition(":")
-        if not sep or not key:
-            raise ValueError(f"{flag} expects key:value pairs or a YAML file, got {item!r}")
-        out[key] = yaml.safe_load(value)  # numbers, booleans, lists, dicts
-    return out
-
-
-def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """The algorithm's hyperparameters for an env id, with overrides applied."""
-    path = HYPERPARAMS_DIR / f"{algo}.yml"
-    table = yaml.safe_load(path.read_text()) or {}
-    if env_id in table:
-        params = dict(table[env_id])
-    elif "default" in table:
-        params = dict(table["default"])
-    else:
-        raise ValueError(f"no hyperparameters for {env_id} in {path}")
-    params.update(overrides)
-    return params
-
-
-def linear_schedule(initial: float) -> Callable[[float], float]:
-    """A learning rate decaying linearly from ``initial`` to zero over training."""
-
-    def schedule(progress_remaining: float) -> float:
-        return progress_remaining * initial
-
-    return schedule
-
-
-def algorithm_kwargs(params: dict[str, Any]) -> dict[str, Any]:
-    """The algorithm's constructor arguments: everything but :data:`SPECIAL_KEYS`, schedules resolved."""
-    kwargs = {k: v for k, v in params.items() if k not in SPECIAL_KEYS}
-    for key in ("learning_rate", "clip_range"):
-        value = kwargs.get(key)
-        if isinstance(value, str) and value.startswith("lin_"):
-            kwargs[key] = linear_schedule(float(value[4:]))
-    if "policy_kwargs" in kwargs and isinstance(kwargs["policy_kwargs"], dict):
-        kwargs["policy_kwargs"] = resolve_policy_kwargs(kwargs["policy_kwargs"])
-    if "action_noise" in kwargs:
-        kwargs["action_noise"] = make_action_noise(kwargs["action_noise"])
-    return kwargs
-
-
-def resolve_policy_kwargs(policy_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """Activation functions given by name (``activation_fn: tanh``)."""
-    import torch
-
-    out = dict(policy_kwargs)
-    if isinstance(out.get("activation_fn"), str):
-        out["activation_fn"] = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}[
-            out["activation_fn"].lower()
-        ]
-    return out
-
-
-def make_action_noise(spec: Any) -> Any:
-    """Gaussian action noise from ``{"normal": sigma}`` (off-policy algorithms)."""
-    from stable_baselines3.common.noise import NormalActionNoise
-
-    if isinstance(spec, dict) and "normal" in spec:
-        return NormalActionNoise(mean=np.zeros(1), sigma=float(spec["normal"]) * np.ones(1))
-    raise ValueError(f"action_noise must be {{'normal': sigma}}, got {spec!r}")
-
-
-def git_revision() -> str:
-    """The repository's commit (with ``-dirty`` for uncommitted changes), or ``unknown``."""
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True)
-        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True, check=True)
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
-
-
-def next_run_dir(log_folder: Path, algo: str, env_id: str) -> Path:
-    """``<log_folder>/<algo>/<env_id>_<n>`` with ``n`` one past the highest existing run."""
-    parent = log_folder / algo
-    parent.mkdir(parents=True, exist_ok=True)
-    numbers = [
-        int(p.name.rsplit("_", 1)[1])
-        for p in parent.glob(f"{env_id}_*")
-        if p.is_dir() and p.name.rsplit("_", 1)[1].isdigit()
-    ]
-    run = parent / f"{env_id}_{max(numbers, default=0) + 1}"
-    run.mkdir()
-    return run
-
-
-# -- environments --------------------------------------------------------------------------
-def make_env_fn(env_id: str, env_kwargs: dict[str, Any], wrapper: str | None) -> Callable[[], gym.Env]:
-    """A picklable constructor of an env of the batch (:func:`tether_env.vector.batchable_env`), reward transformed."""
-    from stable_baselines3.common.monitor import Monitor
-
-    from tether_env.registration import ENV_KWARGS
-    from tether_env.vector import batchable_env
-    from tether_env.wrappers import REWARD_WRAPPERS
-
-    if wrapper is not None and wrapper not in REWARD_WRAPPERS:
-        raise ValueError(f"env_wrapper must be one of {sorted(REWARD_WRAPPERS)}, got {wrapper!r}")
-    if env_id not in ENV_KWARGS:
-        raise ValueError(f"env must be one of {list(ENV_KWARGS)}, got {env_id!r}")
-
-    def thunk() -> gym.Env:
-        env: gym.Env = batchable_env(**{**ENV_KWARGS[env_id], **env_kwargs})
-        if wrapper is not None:
-            env = REWARD_WRAPPERS[wrapper](env)
-        return Monitor(env)
-
-    return thunk
-
-
-def make_vec_env(env_id: str, env_kwargs: dict[str, Any], wrapper: str | None, n_envs: int, seed: int) -> Any:
-    """``n_envs`` envs whose physics steps in one batch over the cores (:class:`tether_env.sb3.TetherReelVecEnv`)."""
-    from tether_env.sb3 import TetherReelVecEnv
-
-    venv = TetherReelVecEnv([make_env_fn(env_id, env_kwargs, wrapper) for _ in range(n_envs)])
-    venv.seed(seed)
-    return venv
-
-
-# -- callbacks -----------------------------------------------------------------------------
-def make_callbacks(run_dir: Path, config: dict[str, Any], eval_freq: int, save_freq: int, eval_episodes: int) -> list:
-    """The episode logger, the checkpointer and the evaluation (SB3 callbacks)."""
-    from stable_baselines3.common.callbacks import CheckpointCallback
-
-    from .callbacks import EpisodeObjectiveLogger, ObjectiveEvaluation
-
-    class UninterruptedCheckpoint(CheckpointCallback):
-        def _on_step(self) -> bool:
-            with holding_interrupts():
-                return super()._on_step()
-
-    checkpoint = UninterruptedCheckpoint(
-        save_freq=max(1, save_freq // max(1, config["n_envs"])) if save_freq > 0 else 10**12,
-        save_path=str(run_dir / "checkpoints"),
-        name_prefix="rl_model",
-        save_replay_buffer=True,
-        save_vecnormalize=True,
-    )
-    evaluation = ObjectiveEvaluation(
-        config["env"], config["env_kwargs"], run_dir, eval_freq=eval_freq, n_scenarios=eval_episodes,
-        baselines=BASELINES, save_best=save_model, resume=config["resumed_from"] is not None,
-    )
-    return [EpisodeObjectiveLogger(), checkpoint, evaluation]
-
-
+# -- interrupts ---------------------------------------------------------------------------
 class _Interrupts:
     """Ctrl-C and SIGTERM, held back while a file is being written (see :func:`holding_interrupts`)."""
 
     depth = 0
     pending = False
+    received = False
 
 
 def _interrupt(signum: int, frame: Any) -> None:
+    _Interrupts.received = True
     if _Interrupts.depth > 0:
         _Interrupts.pending = True
         return
@@ -246,222 +92,260 @@ def holding_interrupts() -> Iterator[None]:
         raise KeyboardInterrupt
 
 
-def close_envs(venv: Any, *, interrupted: bool) -> None:
-    """Close the training envs; after an interrupt, stop their worker processes instead.
-
-    An interrupt can land while the vector env waits for its workers' step results, and
-    a graceful close would then wait for a reply that was already consumed.
-    """
-    if not interrupted:
-        venv.close()
-        return
-    inner = venv
-    while hasattr(inner, "venv"):  # VecNormalize and other wrappers
-        inner = inner.venv
-    for process in getattr(inner, "processes", []):
-        process.terminate()
-
-
-def save_model(model: Any, path: Path, stats_path: Path | None = None) -> None:
-    """Save a model and its normalisation statistics (at ``stats_path``, ``<stem>.vecnormalize.pkl`` by default)."""
+def save_checkpoint(model: Any, folder: Path) -> Path:
+    """A checkpoint in SB3's ``CheckpointCallback`` naming: model, normalisation statistics, replay buffer."""
+    steps = model.num_timesteps
+    path = folder / f"rl_model_{steps}_steps.zip"
     with holding_interrupts():
         model.save(str(path))
         venv = model.get_vec_normalize_env()
         if venv is not None:
-            venv.save(str(stats_path or path.with_name(path.stem + ".vecnormalize.pkl")))
-
-
-def save_checkpoint(model: Any, run_dir: Path) -> Path:
-    """A checkpoint in the CheckpointCallback's naming (model, statistics, replay buffer)."""
-    folder = run_dir / "checkpoints"
-    folder.mkdir(parents=True, exist_ok=True)
-    steps = model.num_timesteps
-    path = folder / f"rl_model_{steps}_steps.zip"
-    with holding_interrupts():
-        save_model(model, path, folder / f"rl_model_vecnormalize_{steps}_steps.pkl")
-        if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+            venv.save(str(folder / f"rl_model_vecnormalize_{steps}_steps.pkl"))
+        if getattr(model, "replay_buffer", None) is not None:
             model.save_replay_buffer(str(folder / f"rl_model_replay_buffer_{steps}_steps.pkl"))
     return path
 
 
-def load_trained_agent(cls: Any, path: Path, venv: Any, params: dict[str, Any], normalize: Any,
-                       args: argparse.Namespace, run_dir: Path,
-                       reset_log_std: float | None = None) -> tuple[Any, Any]:
-    """A trained model to train further in a new run (``-i/--trained-agent``, as in the RL Zoo).
+def checkpoint_steps(checkpoint: Path) -> int:
+    """The step count in a checkpoint's name ``rl_model_<steps>_steps.zip``."""
+    match = re.fullmatch(r"rl_model_(\d+)_steps\.zip", checkpoint.name)
+    if match is None:
+        raise SystemExit(f"--resume: {checkpoint} is not named rl_model_<steps>_steps.zip")
+    return int(match.group(1))
 
-    Its normalisation statistics (found as :func:`agents.trained.load_trained` finds them)
-    keep updating; the algorithm's hyperparameters are the current ones except the
-    network's (``policy_kwargs``), which stay the model's; ``reset_log_std`` (a
-    ``log_std_init`` given in ``--hyperparams``, not the file's) resets its exploration
-    noise (the log standard deviation of every action).
+
+def keep_evaluations(callback: Any, record: Path, steps: int) -> None:
+    """Give SB3's ``EvalCallback`` the evaluations of ``evaluations.npz`` up to ``steps``, and their best."""
+    if not record.is_file():
+        return
+    with np.load(record) as saved:
+        kept = saved["timesteps"] <= steps
+        callback.evaluations_timesteps = saved["timesteps"][kept].tolist()
+        callback.evaluations_results = saved["results"][kept].tolist()
+        callback.evaluations_length = saved["ep_lengths"][kept].tolist()
+    if callback.evaluations_results:
+        callback.best_mean_reward = float(np.max(np.mean(callback.evaluations_results, axis=1)))
+
+
+def checkpoint_sibling(checkpoint: Path, kind: str) -> Path:
+    """``rl_model_<kind>_<steps>_steps.pkl`` beside ``rl_model_<steps>_steps.zip``."""
+    return checkpoint.with_name(checkpoint.name.replace("rl_model_", f"rl_model_{kind}_").replace(".zip", ".pkl"))
+
+
+# -- the experiment manager ---------------------------------------------------------------
+def _manager_class() -> type:
+    """:class:`TetherExperimentManager`, defined on first use: the Zoo is an optional extra."""
+    from rl_zoo3.exp_manager import ExperimentManager
+    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
+
+    from tether_env.sb3 import TetherReelVecEnv
+
+    from .callbacks import EpisodeObjectiveLogger, ObjectiveRecord, ValidationVecEnv, validation_scenarios
+
+    class WholeCheckpoint(CheckpointCallback):
+        """SB3's checkpoint, written with interrupts held (:func:`holding_interrupts`)."""
+
+        def _on_step(self) -> bool:
+            with holding_interrupts():
+                return super()._on_step()
+
+    class TetherExperimentManager(ExperimentManager):
+        """The Zoo's ``ExperimentManager`` with this package's envs, evaluation and checkpoints (module docstring).
+
+        Parameters
+        ----------
+        *args, **kwargs
+            The Zoo's ``ExperimentManager`` arguments.
+        resume : Path, optional
+            A checkpoint ``<run>/rl_model_<steps>_steps.zip`` to continue in ``<run>``.
+        """
+
+        def __init__(self, *args: Any, resume: Path | None = None, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            if kwargs.get("vec_env_type", "dummy") == "dummy":
+                self.vec_env_class = TetherReelVecEnv
+            self.resume = resume
+            self.interrupted = False
+            if resume is not None:
+                self.monitor_kwargs["override_existing"] = False  # the training episodes' record goes on
+                self.save_path = str(resume.parent)
+                self.params_path = f"{self.save_path}/{self.env_name}"
+                self.trained_agent, self.continue_training = str(resume), True
+
+        # envs
+        def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
+            """The Zoo's training envs; for evaluation the pinned scenarios, return ``-J``."""
+            if not eval_env:
+                return super().create_envs(n_envs, eval_env=False, no_log=no_log)
+            env_id = self.env_name.gym_id
+            scenarios = validation_scenarios(env_id, self.eval_env_kwargs, self.n_eval_episodes)
+            self.n_eval_episodes = len(scenarios)
+            env: VecEnv = ValidationVecEnv(env_id, self.eval_env_kwargs, scenarios, n_envs, self.env_wrapper)
+            if self.vec_env_wrapper is not None:
+                env = self.vec_env_wrapper(env)
+            env = self._maybe_normalize(env, eval_env=True)
+            if self.frame_stack is not None:
+                env = VecFrameStack(env, self.frame_stack)
+            return env
+
+        def _maybe_normalize(self, env: VecEnv, eval_env: bool) -> VecEnv:
+            """The Zoo's, but a resumed run's training envs take their checkpoint's statistics."""
+            if self.resume is None or eval_env or not self.normalize:
+                return super()._maybe_normalize(env, eval_env)
+            stats = checkpoint_sibling(self.resume, "vecnormalize")
+            if not stats.is_file():
+                raise SystemExit(f"--resume: normalisation statistics missing: {stats}")
+            env = VecNormalize.load(str(stats), env)
+            env.training = True
+            return env
+
+        def _load_pretrained_agent(self, hyperparams: dict[str, Any], env: VecEnv) -> Any:
+            """The Zoo's, and a resumed checkpoint's replay buffer."""
+            model = super()._load_pretrained_agent(hyperparams, env)
+            buffer = checkpoint_sibling(self.resume, "replay_buffer") if self.resume is not None else None
+            if buffer is not None and buffer.is_file() and hasattr(model, "load_replay_buffer"):
+                model.load_replay_buffer(str(buffer))
+            return model
+
+        # callbacks
+        def create_callbacks(self) -> None:
+            """The Zoo's, the checkpoints whole and complete, J recorded after every evaluation."""
+            super().create_callbacks()
+            for i, callback in enumerate(self.callbacks):
+                if type(callback) is CheckpointCallback:
+                    self.callbacks[i] = WholeCheckpoint(
+                        save_freq=callback.save_freq, save_path=self.save_path, name_prefix="rl_model",
+                        save_replay_buffer=True, save_vecnormalize=True, verbose=callback.verbose,
+                    )
+                elif isinstance(callback, EvalCallback):
+                    callback.warn = False  # the evaluation env has no Monitor, on purpose (ValidationVecEnv)
+                    steps = checkpoint_steps(self.resume) if self.resume is not None else None
+                    record = ObjectiveRecord(Path(self.save_path), self.env_name.gym_id, self.eval_env_kwargs,
+                                             BASELINES, resume_steps=steps)
+                    callback.callback, record.parent = record, callback
+                    if steps is not None:
+                        keep_evaluations(callback, Path(self.save_path) / "evaluations.npz", steps)
+            self.callbacks.append(EpisodeObjectiveLogger())
+
+        # training
+        def learn(self, model: Any) -> None:
+            """Train to ``n_timesteps`` (a resumed run from its count); Ctrl-C or SIGTERM stop with a checkpoint."""
+            _Interrupts.depth, _Interrupts.pending, _Interrupts.received = 0, False, False
+            signal.signal(signal.SIGINT, _interrupt)  # a background job starts with SIGINT ignored
+            signal.signal(signal.SIGTERM, _interrupt)
+            kwargs: dict[str, Any] = {"callback": self.callbacks}
+            if self.log_interval > -1:
+                kwargs["log_interval"] = self.log_interval
+            remaining = self.n_timesteps - (model.num_timesteps if self.resume is not None else 0)
+            try:
+                if remaining > 0:
+                    model.learn(remaining, reset_num_timesteps=self.resume is None, **kwargs)
+            except KeyboardInterrupt:
+                self.interrupted = True
+            self.interrupted = self.interrupted or _Interrupts.received
+            try:
+                with holding_interrupts():  # a second Ctrl-C waits for the last files
+                    path = save_checkpoint(model, Path(self.save_path))
+                    print(f"{'stopped' if self.interrupted else 'finished'} at {model.num_timesteps} steps; "
+                          f"checkpoint {path}", flush=True)
+            except KeyboardInterrupt:
+                pass  # it came once every file was written
+            for callback in self.callbacks[:1]:
+                callback.on_training_end()  # the progress bar, when it is first
+            with contextlib.suppress(EOFError):
+                model.env.close()
+
+        def save_trained_model(self, model: Any) -> None:
+            """The Zoo's final model and statistics, written whole."""
+            with holding_interrupts():
+                super().save_trained_model(model)
+
+    return TetherExperimentManager
+
+
+def experiment(algo: str = "ppo", env_id: str = DEFAULT_ENV, *, log_folder: str | Path = "logs",
+               hyperparams: dict[str, Any] | None = None, env_kwargs: dict[str, Any] | None = None,
+               seed: int = 0, device: str = "cpu", **kwargs: Any) -> Any:
+    """The experiment manager ``python train.py`` builds, from Python (benchmarks, tests).
+
+    ``kwargs`` are the Zoo's ``ExperimentManager`` arguments (``n_timesteps``,
+    ``eval_freq``, ``save_freq``, ``verbose``, ...); ``setup_experiment()`` returns the model.
     """
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from .trained import _sibling
-
-    if not path.is_file():
-        raise SystemExit(f"--trained-agent: no model at {path}")
-    if normalize:
-        stats = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl")
-        if stats is None:
-            raise SystemExit(f"--trained-agent: normalisation statistics missing beside {path}")
-        venv = VecNormalize.load(str(stats), venv)
-        venv.training = True
-    kwargs = algorithm_kwargs(params)
-    kwargs.pop("policy_kwargs", None)
-    model = cls.load(str(path), env=venv, device=args.device, seed=args.seed, tensorboard_log=str(run_dir),
-                     verbose=args.verbose, **kwargs)
-    model.set_random_seed(args.seed)  # the envs and the action space, as a new model's constructor does
-    if reset_log_std is not None:
-        import torch
-
-        log_std = getattr(model.policy, "log_std", None)
-        if not isinstance(log_std, torch.nn.Parameter):
-            raise ValueError(f"log_std_init with --trained-agent needs a policy with a state-independent "
-                             f"log_std (ppo, a2c, recurrentppo), not {type(model).__name__}")
-        with torch.no_grad():
-            log_std.fill_(float(reset_log_std))
-    return model, venv
+    manager_class = _manager_class()
+    args = argparse.Namespace(algo=algo, env=env_id, seed=seed)
+    kwargs = {"eval_freq": -1, "verbose": 0, "config": str(HYPERPARAMS_DIR / f"{algo}.yml"), **kwargs}
+    return manager_class(args, algo, env_id, str(log_folder), hyperparams=hyperparams, env_kwargs=env_kwargs,
+                         seed=seed, device=device, **kwargs)
 
 
-# -- command line ------------------------------------------------------------------------------
-def build_parser() -> argparse.ArgumentParser:
-    """The command line, with the RL Zoo's flag names."""
-    p = argparse.ArgumentParser(prog="python train.py",
-                                description="Train a Stable-Baselines3 agent on the tether reel.")
-    p.add_argument("--algo", choices=ALGORITHMS, default="ppo", help="reinforcement-learning algorithm")
-    p.add_argument("--env", default="TetherReelResidualRandom-v1", help="registered env id")
-    p.add_argument("--env-kwargs", nargs="*", default=None,
-                   help="env arguments as key:value pairs (values as YAML), over the hyperparameter file's")
-    p.add_argument("-n", "--n-timesteps", type=int, default=-1, help="training steps (-1: the hyperparameter file's)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the algorithm, the envs and torch")
-    p.add_argument("--n-envs", type=int, default=-1, help="parallel envs (-1: the hyperparameter file's)")
-    p.add_argument("-params", "--hyperparams", nargs="*", default=None,
-                   help="override hyperparameters: key:value pairs (values as YAML) or a YAML file")
-    p.add_argument("-f", "--log-folder", type=Path, default=Path("logs"), help="runs go to <folder>/<algo>/<env>_<n>/")
-    p.add_argument("--eval-freq", type=int, default=20_000,
-                   help="evaluate every this many steps (<= 0: never; default 20000)")
-    p.add_argument("--eval-episodes", type=int, default=20,
-                   help="scenarios of the validation set flown at each evaluation (randomised envs)")
-    p.add_argument("--save-freq", type=int, default=-1, help="checkpoint every this many steps (<= 0: only at the end)")
-    p.add_argument("--resume", type=Path, default=None, help="continue from this checkpoint .zip to --n-timesteps")
-    p.add_argument("-i", "--trained-agent", type=Path, default=None,
-                   help="start from this trained model .zip (and its statistics) in a new run folder")
-    p.add_argument("--device", default="cpu", help="torch device: cpu, cuda or auto")
-    p.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs and tests)")
-    p.add_argument("-v", "--verbose", type=int, default=0, help="SB3 verbosity (0, 1 or 2)")
-    return p
+def resume_arguments(checkpoint: Path, n_timesteps: int | None) -> list[str]:
+    """The Zoo flags of the run a checkpoint belongs to (its saved ``args.yml`` and ``config.yml``)."""
+    run = checkpoint.parent
+    saved = [p.parent for p in run.glob("*/args.yml")]
+    if not checkpoint.is_file() or len(saved) != 1:
+        raise SystemExit(f"--resume: {checkpoint} is not a checkpoint of a run folder (with <env>/args.yml)")
+    args = yaml.unsafe_load((saved[0] / "args.yml").read_text())  # the Zoo writes an OrderedDict
+    config = yaml.unsafe_load((saved[0] / "config.yml").read_text())
+    out = ["--algo", args["algo"], "--env", args["env"], "--seed", str(args["seed"]), "--device", str(args["device"]),
+           "-f", str(args["log_folder"]), "--eval-freq", str(args["eval_freq"]),
+           "--eval-episodes", str(args["eval_episodes"]), "--save-freq", str(args["save_freq"]),
+           "--vec-env", args["vec_env"], "--conf-file", str(args["conf_file"]),
+           "--gym-packages", *args["gym_packages"],
+           "-n", str(n_timesteps if n_timesteps is not None else config["n_timesteps"])]
+    out += ["--hyperparams", *(f"{k}:{v!r}" for k, v in config.items())]  # the run's resolved hyperparameters
+    if args.get("env_kwargs"):
+        out += ["--env-kwargs", *(f"{k}:{v!r}" for k, v in args["env_kwargs"].items())]
+    if args.get("tensorboard_log"):
+        out += ["-tb", str(args["tensorboard_log"])]
+    return out
+
+
+def zoo_arguments(argv: Sequence[str]) -> tuple[list[str], Path | None]:
+    """The Zoo's command line for ``python train.py ARGV`` (our defaults first), and a checkpoint to resume."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="ppo")
+    parser.add_argument("--resume", type=Path, default=None)
+    parser.add_argument("-n", "--n-timesteps", type=int, default=None)
+    known, _ = parser.parse_known_args(argv)
+    rest = [a for a in argv if not (a == "--resume" or (known.resume is not None and a == str(known.resume)))]
+    if known.resume is not None:
+        if any(a in ("-i", "--trained-agent") or a.startswith("--trained-agent=") for a in argv):
+            raise SystemExit("--resume and -i/--trained-agent exclude each other: --resume continues a run in its "
+                             "folder, -i starts a new run from a trained model")
+        resume = known.resume.resolve()
+        return resume_arguments(resume, known.n_timesteps), resume
+    defaults = [x for flag, value in DEFAULTS.items() for x in (flag, value)]
+    return ["--conf-file", str(HYPERPARAMS_DIR / f"{known.algo}.yml"), *defaults, *rest], None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Train (see the module docstring). Returns 0, or 130 after Ctrl-C or SIGTERM (checkpoint saved)."""
-    args = build_parser().parse_args(argv)
-    argv_list = list(argv) if argv is not None else sys.argv[1:]
-    overrides = parse_pairs(args.hyperparams, "--hyperparams")
-    params = load_hyperparams(args.algo, args.env, overrides)
-    env_kwargs = dict(params.get("env_kwargs") or {})
-    env_kwargs.update(parse_pairs(args.env_kwargs, "--env-kwargs"))
-    n_timesteps = int(args.n_timesteps if args.n_timesteps > 0 else params.get("n_timesteps", 100_000))
-    n_envs = int(args.n_envs if args.n_envs > 0 else params.get("n_envs", 1))
-    wrapper = params.get("env_wrapper")
-    normalize = params.get("normalize", False)
+    """Train (see the module docstring). Returns 0, or 130 after Ctrl-C or SIGTERM (a checkpoint saved)."""
+    import rl_zoo3.train
 
-    if args.resume is not None and args.trained_agent is not None:
-        raise SystemExit("--resume and --trained-agent exclude each other: resume continues a run, "
-                         "--trained-agent starts a new one")
-    if args.resume is not None:
-        resume = args.resume.resolve()
-        if not resume.is_file():
-            raise SystemExit(f"--resume: no checkpoint at {resume}")
-        run_dir = resume.parent.parent if resume.parent.name == "checkpoints" else resume.parent
-        saved = json.loads((run_dir / "config.json").read_text())
-        if saved["algo"] != args.algo:
-            raise SystemExit(f"--resume: the checkpoint was trained with {saved['algo']}, not {args.algo}")
-        params, env_kwargs, n_envs = saved["hyperparams"], saved["env_kwargs"], saved["n_envs"]
-        wrapper, normalize = params.get("env_wrapper"), params.get("normalize", False)
-    else:
-        run_dir = next_run_dir(args.log_folder, args.algo, args.env)
-    config = {
-        "algo": args.algo,
-        "env": args.env,
-        "env_kwargs": env_kwargs,
-        "n_timesteps": n_timesteps,
-        "n_envs": n_envs,
-        "seed": args.seed,
-        "hyperparams": params,
-        "device": args.device,
-        "eval_freq": args.eval_freq,
-        "eval_episodes": args.eval_episodes,
-        "save_freq": args.save_freq,
-        "command": "python train.py " + shlex.join(argv_list),
-        "git_revision": git_revision(),
-        "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
-        "resumed_from": str(args.resume) if args.resume is not None else None,
-        "trained_agent": str(args.trained_agent) if args.trained_agent is not None else None,
-    }
-    (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
-    print(f"run folder: {run_dir}", flush=True)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "-h" in argv or "--help" in argv:
+        print("python train.py: the RL Zoo's train script with this package's defaults "
+              f"({' '.join(f'{k} {v}' for k, v in DEFAULTS.items())}, --conf-file agents/hyperparams/<algo>.yml), "
+              "and --resume CHECKPOINT [-n STEPS]: continue a run in its folder.\n")
+    zoo_argv, resume = zoo_arguments(argv)
+    managers: list[Any] = []
+    manager_class = _manager_class()
 
-    from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import VecNormalize
+    def make_manager(*args: Any, **kwargs: Any) -> Any:
+        managers.append(manager_class(*args, resume=resume, **kwargs))
+        return managers[-1]
 
-    set_random_seed(args.seed)
-    venv = make_vec_env(args.env, env_kwargs, wrapper, n_envs, args.seed)
-    cls = algorithm_class(args.algo)
-    if args.resume is not None:
-        stats = args.resume.with_name(args.resume.name.replace("rl_model_", "rl_model_vecnormalize_")
-                                      .replace(".zip", ".pkl"))
-        if normalize:
-            if not stats.is_file():
-                raise SystemExit(f"--resume: normalisation statistics missing: {stats}")
-            venv = VecNormalize.load(str(stats), venv)
-            venv.training = True
-        model = cls.load(str(args.resume), env=venv, device=args.device)
-        buffer = args.resume.with_name(args.resume.name.replace("rl_model_", "rl_model_replay_buffer_")
-                                       .replace(".zip", ".pkl"))
-        if buffer.is_file() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(str(buffer))
-    elif args.trained_agent is not None:
-        model, venv = load_trained_agent(cls, args.trained_agent, venv, params, normalize, args, run_dir,
-                                         reset_log_std=(overrides.get("policy_kwargs") or {}).get("log_std_init"))
-    else:
-        if normalize:
-            normalize_kwargs: dict[str, Any] = {"norm_reward": False}
-            normalize_kwargs.update(normalize if isinstance(normalize, dict) else {})
-            venv = VecNormalize(venv, **normalize_kwargs)
-        model = cls(params.get("policy", "MlpPolicy"), venv, seed=args.seed, device=args.device,
-                    tensorboard_log=str(run_dir), verbose=args.verbose, **algorithm_kwargs(params))
-    callbacks = make_callbacks(run_dir, config, args.eval_freq, args.save_freq, args.eval_episodes)
-    remaining = n_timesteps - (model.num_timesteps if args.resume is not None else 0)
-    status = 0
-    # Ctrl-C, and a scheduler's SIGTERM, stop the run with a checkpoint (a shell that starts a
-    # job in the background leaves SIGINT ignored, so the handlers are set here)
-    _Interrupts.depth, _Interrupts.pending = 0, False
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
-    t0 = time.perf_counter()
+    # The Zoo's train() builds its ExperimentManager by this module-level name: swapping the
+    # class keeps every flag and behaviour of the Zoo's script without copying it.
+    saved_argv, saved_class = sys.argv, rl_zoo3.train.ExperimentManager
+    sys.argv = ["python train.py", *zoo_argv]
+    rl_zoo3.train.ExperimentManager = make_manager  # type: ignore[assignment,misc]
     try:
-        if remaining > 0:
-            model.learn(total_timesteps=remaining, callback=callbacks, progress_bar=not args.no_progress_bar,
-                        reset_num_timesteps=args.resume is None, tb_log_name="tb")
-    except KeyboardInterrupt:
-        status = 130
-        print("\ninterrupted: saving a checkpoint", flush=True)
-    wall = time.perf_counter() - t0
-    try:
-        with holding_interrupts():  # a second Ctrl-C waits for the last files
-            path = save_checkpoint(model, run_dir)
-            if status == 0:
-                save_model(model, run_dir / "final_model.zip")
-            config.update({"trained_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1),
-                           "finished": status == 0, "cpu_count": os.cpu_count()})
-            (run_dir / "config.json").write_text(json.dumps(config, indent=2, default=str) + "\n")
-    except KeyboardInterrupt:
-        pass  # it came once every file was written: the run's status stands
-    close_envs(venv, interrupted=status != 0)
-    print(f"{'finished' if status == 0 else 'stopped'} at {model.num_timesteps} steps in {wall:.0f} s; "
-          f"checkpoint {path}", flush=True)
-    return status
+        rl_zoo3.train.train()
+    finally:
+        sys.argv, rl_zoo3.train.ExperimentManager = saved_argv, saved_class  # type: ignore[misc]
+    return 130 if managers and managers[-1].interrupted else 0
 
 
 if __name__ == "__main__":

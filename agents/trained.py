@@ -1,6 +1,10 @@
 """Loading a trained Stable-Baselines3 model as a policy, with its normalisation statistics.
 
-A model ``DIR/NAME.zip`` may come with, next to it:
+A model ``DIR/NAME.zip`` is either in a run folder of ``python train.py`` (the RL Zoo's
+layout: ``DIR/<env>/args.yml`` and ``config.yml`` say the algorithm, the env and its
+arguments; ``DIR/<env>/vecnormalize.pkl`` or, for a checkpoint
+``rl_model_<steps>_steps.zip``, ``rl_model_vecnormalize_<steps>_steps.pkl`` hold the
+normalisation statistics), or shipped (``models/``) with, next to it:
 
 - ``NAME.config.json`` (or ``config.json`` in ``DIR`` or its parent, the run folder of a
   checkpoint): the training configuration, whose ``"algo"`` names the algorithm and
@@ -19,26 +23,44 @@ from typing import Any
 
 import numpy as np
 
-ALGORITHMS = ("ppo", "sac", "td3", "a2c", "tqc", "recurrentppo")
-"""Algorithms a trained model may come from (SB3 and sb3-contrib)."""
+ALGORITHMS = ("ppo", "sac", "td3", "a2c", "tqc", "ppo_lstm")
+"""Algorithms with hyperparameters here, by the RL Zoo's names (``ppo_lstm``: sb3-contrib's RecurrentPPO)."""
+ALIASES = {"recurrentppo": "ppo_lstm"}
+"""Older names of :data:`ALGORITHMS` in saved configurations."""
 
 
 def algorithm_class(algo: str) -> Any:
     """The SB3 (or sb3-contrib) class of an algorithm name."""
-    algo = algo.lower()
+    algo = ALIASES.get(algo.lower(), algo.lower())
     if algo in ("ppo", "sac", "td3", "a2c"):
         import stable_baselines3 as sb3
 
         return getattr(sb3, algo.upper())
-    if algo in ("tqc", "recurrentppo"):
+    if algo in ("tqc", "ppo_lstm"):
         import sb3_contrib
 
-        return {"tqc": sb3_contrib.TQC, "recurrentppo": sb3_contrib.RecurrentPPO}[algo]
+        return {"tqc": sb3_contrib.TQC, "ppo_lstm": sb3_contrib.RecurrentPPO}[algo]
     raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
 
 
-def _sibling(path: Path, suffix: str, fallback: str) -> Path | None:
+def zoo_run_config(path: Path) -> tuple[dict[str, Any], Path | None] | None:
+    """A model in a run folder of the RL Zoo: its configuration and its ``<env>`` folder, or None."""
+    import yaml
+
+    saved = [p.parent for p in path.parent.glob("*/args.yml")]
+    if len(saved) != 1:
+        return None
+    args = yaml.unsafe_load((saved[0] / "args.yml").read_text())  # the Zoo writes OrderedDicts
+    hyperparams = yaml.unsafe_load((saved[0] / "config.yml").read_text()) or {}
+    env_kwargs = hyperparams.get("env_kwargs") or args.get("env_kwargs") or {}
+    config = {"algo": args["algo"], "env": args["env"], "env_kwargs": dict(env_kwargs), "seed": args.get("seed")}
+    return config, saved[0]
+
+
+def _sibling(path: Path, suffix: str, fallback: str, folder: Path | None = None) -> Path | None:
     candidates = [path.with_name(path.stem + suffix), path.with_name(fallback), path.parent.parent / fallback]
+    if folder is not None:
+        candidates.insert(1, folder / fallback)
     if path.stem.startswith("rl_model_") and suffix == ".vecnormalize.pkl":  # SB3's checkpoint naming
         candidates.insert(0, path.with_name(path.stem.replace("rl_model_", "rl_model_vecnormalize_") + ".pkl"))
     for candidate in candidates:
@@ -91,8 +113,11 @@ def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, 
     if not path.is_file():
         raise ValueError(f"no trained model at {path}")
     config: dict[str, Any] = {}
-    config_path = _sibling(path, ".config.json", "config.json")
-    if config_path is not None:
+    zoo = zoo_run_config(path)
+    folder = None
+    if zoo is not None:
+        config, folder = zoo
+    elif (config_path := _sibling(path, ".config.json", "config.json")) is not None:
         config = json.loads(config_path.read_text())
     names = [config["algo"]] if "algo" in config else list(ALGORITHMS)
     model = None
@@ -106,7 +131,7 @@ def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, 
     if model is None:
         raise ValueError(f"could not load {path} with any of {names}: {'; '.join(errors)}")
     obs_rms, clip_obs, epsilon = None, 10.0, 1e-8
-    stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl")
+    stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl", folder)
     if stats_path is not None:
         with stats_path.open("rb") as f:
             stats = pickle.load(f)

@@ -10,7 +10,8 @@ own package on the path:
   hyperparameters and env arguments (``agents/hyperparams/ppo.yml`` of that commit), less
   its spring switch (``action="taper"``, ``passive_law="taper:distribution"``, which does
   not change the physics' cost);
-- this checkout with the same configuration: ``TetherReelResidualRandom-v1`` (the
+- this checkout with the same configuration, as ``python train.py`` builds it (the RL
+  Zoo's experiment manager, :func:`agents.train.experiment`): ``TetherReelResidualRandom-v1`` (the
   distribution-wide taper scaled by the action), the privileged observation, the same
   hyperparameters, with each number of sub-envs of ``--envs`` (batched,
   :class:`tether_env.sb3.TetherReelVecEnv`), the full flight, and then with the coarse
@@ -36,7 +37,7 @@ from machine import machine
 
 REPO = Path(__file__).resolve().parent.parent
 
-MEASURE = """
+BASELINE_MEASURE = """
 import json, sys, time
 import tether_env  # noqa: F401
 from agents.train import algorithm_kwargs, load_hyperparams, make_vec_env
@@ -55,6 +56,23 @@ t0 = time.perf_counter()
 model.learn(total_timesteps=steps, reset_num_timesteps=False)
 print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0)}))
 """
+"""The measurement in the baseline's checkout: its own hyperparameter and env helpers."""
+
+MEASURE = """
+import json, sys, tempfile, time
+from agents.train import experiment
+env_id, overrides = sys.argv[1], json.loads(sys.argv[5])
+n_beads, n_envs, steps = (int(a) for a in sys.argv[2:5])
+n_steps = max(64, 1024 // n_envs)
+manager = experiment("ppo", env_id, log_folder=tempfile.mkdtemp(), hyperparams={"n_envs": n_envs, "n_steps": n_steps},
+                     env_kwargs={"n_beads": n_beads, **overrides})
+model, _ = manager.setup_experiment()
+model.learn(total_timesteps=n_steps * n_envs)
+t0 = time.perf_counter()
+model.learn(total_timesteps=steps, reset_num_timesteps=False)
+print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0)}))
+"""
+"""The measurement here: the model and envs ``python train.py`` builds (the RL Zoo's experiment manager)."""
 
 BASELINE = ("TetherReelRandom-v0", {"action": "taper", "passive_law": "taper:distribution"})
 """The baseline's env id and its env arguments changed from its defaults (no spring switch)."""
@@ -66,8 +84,9 @@ def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: 
     """Env steps per second of PPO's ``learn`` in a fresh process importing ``checkout``'s package."""
     env = dict(os.environ, PYTHONPATH=str(checkout))
     args = [env_id, str(n_beads), str(n_envs), str(steps), json.dumps(overrides)]
+    script = MEASURE if checkout == REPO else BASELINE_MEASURE
     out = subprocess.run(
-        [sys.executable, "-c", MEASURE, *args], cwd=checkout, env=env, capture_output=True, text=True, check=False
+        [sys.executable, "-c", script, *args], cwd=checkout, env=env, capture_output=True, text=True, check=False
     )
     if out.returncode != 0:
         raise RuntimeError(f"measurement in {checkout} failed:\n{out.stderr[-3000:]}")

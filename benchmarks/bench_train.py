@@ -4,8 +4,8 @@ Run ``python benchmarks/bench_train.py [--steps N] [--beads B ...] [--json PATH]
 bead count it trains PPO with the default hyperparameters of ``TetherReelResidualRandom-v1``
 (``agents/hyperparams/ppo.yml``: the residual on the distribution-wide taper, the log-J
 reward, normalised observations) for ``N`` steps after a warm-up rollout, with one env and
-with two envs stepped as one batch (``train.py``'s ``make_vec_env``,
-:class:`tether_env.sb3.TetherReelVecEnv`), and reports steps per second of the whole
+with two envs stepped as one batch (:class:`tether_env.sb3.TetherReelVecEnv`), each as
+``python train.py`` builds it (:func:`agents.train.experiment`), and reports steps per second of the whole
 ``learn`` call (rollouts and gradient updates), the way training meets it.
 """
 
@@ -13,29 +13,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import tempfile
 import time
 from pathlib import Path
 
-import tether_env  # noqa: F401  (registers the envs)
-from agents.train import algorithm_kwargs, load_hyperparams, make_vec_env
+from agents.train import experiment
 
 
 def throughput(n_envs: int, n_beads: int, steps: int) -> float:
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    params = load_hyperparams("ppo", "TetherReelResidualRandom-v1", {})
-    env_kwargs = dict(params["env_kwargs"], n_beads=n_beads)
-    venv = VecNormalize(make_vec_env("TetherReelResidualRandom-v1", env_kwargs, params["env_wrapper"], n_envs, 0),
-                        norm_reward=False)
-    kwargs = algorithm_kwargs(params)
-    kwargs["n_steps"] = max(64, 1024 // n_envs)
-    model = PPO(params["policy"], venv, seed=0, device="cpu", **kwargs)
-    model.learn(total_timesteps=kwargs["n_steps"] * n_envs)  # warm-up: compiled code, first rollout
-    t0 = time.perf_counter()
-    model.learn(total_timesteps=steps, reset_num_timesteps=False)
-    wall = time.perf_counter() - t0
-    venv.close()
+    n_steps = max(64, 1024 // n_envs)
+    with tempfile.TemporaryDirectory() as folder:
+        manager = experiment("ppo", "TetherReelResidualRandom-v1", log_folder=folder,
+                             hyperparams={"n_envs": n_envs, "n_steps": n_steps}, env_kwargs={"n_beads": n_beads})
+        model, _ = manager.setup_experiment()
+        model.learn(total_timesteps=n_steps * n_envs)  # warm-up: compiled code, first rollout
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=steps, reset_num_timesteps=False)
+        wall = time.perf_counter() - t0
+        model.env.close()
     return steps / wall
 
 

@@ -1,4 +1,4 @@
-"""train.py: smoke tests per algorithm (a few hundred steps in a subprocess), resume, and the reward transform."""
+"""train.py through the RL Zoo: smoke tests per algorithm, resume, stops, Optuna studies, the evaluation env."""
 
 import json
 import math
@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -25,7 +26,7 @@ SMALL_KWARGS = {"n_beads": 10}
 TINY = {
     "ppo": ["n_steps:64", "batch_size:32", "n_epochs:2"],
     "a2c": ["n_steps:16"],
-    "recurrentppo": ["n_steps:64", "batch_size:32", "n_epochs:2"],
+    "ppo_lstm": ["n_steps:64", "batch_size:32", "n_epochs:2"],
     "sac": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
     "td3": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
     "tqc": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
@@ -33,13 +34,17 @@ TINY = {
 
 
 def train(args, **kwargs):
-    cmd = [sys.executable, str(ROOT / "train.py"), "--no-progress-bar", *args]
+    cmd = [sys.executable, str(ROOT / "train.py"), *args]
     return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600, **kwargs)
 
 
-def run_folder(log: Path, algo: str) -> Path:
-    (run,) = (log / algo).iterdir()
-    return run
+RUN = "TetherReelResidual-v1_1"
+
+
+def load_stats(path):
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    return VecNormalize.load(str(path), DummyVecEnv([lambda: gym.make("TetherReel-v1", **SMALL_KWARGS)]))
 
 
 @pytest.mark.slow
@@ -49,63 +54,69 @@ def test_smoke_each_algorithm_trains_saves_and_loads(algo, tmp_path):
     out = train(["--algo", algo, "-n", "192", *SMALL_ENV, "--hyperparams", *TINY[algo],
                  "--eval-freq", "128", "--eval-episodes", "1", "-f", str(tmp_path)])
     assert out.returncode == 0, out.stderr[-3000:]
-    run = run_folder(tmp_path, algo)
-    assert run.name == "TetherReelResidual-v1_1"
-    config = json.loads((run / "config.json").read_text())
-    assert config["algo"] == algo and config["trained_timesteps"] >= 192 and config["finished"]
-    assert config["env_kwargs"] == SMALL_KWARGS
-    assert config["git_revision"]
-    for name in ("final_model.zip", "final_model.vecnormalize.pkl", "best_model.zip", "evaluations.json"):
+    run = tmp_path / algo / RUN
+    for name in ("TetherReelResidual-v1.zip", "best_model.zip", "evaluations.json", "evaluations.npz",
+                 "TetherReelResidual-v1/vecnormalize.pkl", "TetherReelResidual-v1/config.yml",
+                 "TetherReelResidual-v1/args.yml"):
         assert (run / name).is_file(), name
+    (last,) = run.glob("rl_model_*_steps.zip")  # the end of the run: at least 192 steps, whole rollouts
+    assert int(last.name.split("_")[2]) >= 192
+    assert (run / last.name.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")).is_file()
     evaluations = json.loads((run / "evaluations.json").read_text())
     assert set(evaluations["baselines"]) == {"llm:distribution", "lrm:distribution", "taper:distribution"}
+    # the Zoo's evaluation record is minus the mean J of ours (to float32, as SB3's VecEnv holds rewards)
+    zoo = np.load(run / "evaluations.npz")
+    assert -zoo["results"][0].mean() == pytest.approx(evaluations["evaluations"][0]["objective_J_mean"], rel=1e-6)
     from agents.evaluate import evaluate
 
-    result = evaluate(str(run / "final_model.zip"), "design_point")
-    assert result["env_kwargs"] == SMALL_KWARGS and result["env_id"] == "TetherReelResidual-v1"  # the saved env
-    assert math.isfinite(result["summary"]["objective_J"]["mean"])
+    for model in ("TetherReelResidual-v1.zip", "best_model.zip", last.name):
+        result = evaluate(str(run / model), "design_point")
+        assert result["env_kwargs"] == SMALL_KWARGS and result["env_id"] == "TetherReelResidual-v1"  # the saved env
+        assert math.isfinite(result["summary"]["objective_J"]["mean"])
+
+
+@pytest.mark.slow
+def test_the_zoo_s_own_script_trains_the_env():
+    """``python -m rl_zoo3.train --gym-packages tether_env`` with the Zoo's default hyperparameters."""
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "TetherReelRandom-v1", "--gym-packages",
+           "tether_env", "-n", "64", "--env-kwargs", "n_beads:10", "--hyperparams", "n_steps:64", "--eval-freq", "-1"]
+    with tempfile.TemporaryDirectory() as folder:
+        out = subprocess.run([*cmd, "-f", folder], cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert out.returncode == 0, out.stderr[-3000:]
+        assert (Path(folder) / "ppo" / "TetherReelRandom-v1_1" / "TetherReelRandom-v1.zip").is_file()
 
 
 @pytest.mark.slow
 def test_interrupted_run_keeps_a_checkpoint_and_resumes_to_the_requested_steps(tmp_path):
-    args = ["--algo", "ppo", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "0", "--save-freq", "64",
-            "-f", str(tmp_path)]
-    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--no-progress-bar", "-n", "100000", *args],
+    args = ["--algo", "ppo", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "64", "--eval-episodes", "1",
+            "--save-freq", "64", "-f", str(tmp_path)]
+    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "-n", "100000", *args],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    run = tmp_path / "ppo" / RUN
     deadline = time.time() + 300
-    checkpoints = tmp_path / "ppo" / "TetherReelResidual-v1_1" / "checkpoints"
-    while time.time() < deadline and len(list(checkpoints.glob("rl_model_*_steps.zip"))) < 2:
+    while time.time() < deadline and len(list(run.glob("rl_model_*_steps.zip"))) < 3:
         time.sleep(0.5)
     os.kill(proc.pid, signal.SIGINT)  # Ctrl-C
-    _, err = proc.communicate(timeout=120)
+    out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err[-3000:]
-    run = tmp_path / "ppo" / "TetherReelResidual-v1_1"
-    config = json.loads((run / "config.json").read_text())
-    assert not config["finished"]
-    stopped = config["trained_timesteps"]
-    assert 0 < stopped < 100_000
-    last = checkpoints / f"rl_model_{stopped}_steps.zip"
-    stats = checkpoints / f"rl_model_vecnormalize_{stopped}_steps.pkl"
-    assert last.is_file() and stats.is_file()
-
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    def load_stats(path):
-        venv = DummyVecEnv([lambda: gym.make("TetherReel-v1", **SMALL_KWARGS)])
-        return VecNormalize.load(str(path), venv)
-
-    before = load_stats(stats)
-    target = stopped + 256
-    out = train(["--algo", "ppo", "-n", str(target), "--resume", str(last), "--eval-freq", "0", "-f", str(tmp_path)])
+    steps = sorted(int(p.name.split("_")[2]) for p in run.glob("rl_model_*_steps.zip"))
+    stopped = steps[-1]
+    assert 0 < stopped < 100_000 and f"stopped at {stopped} steps" in out
+    middle = run / f"rl_model_{steps[1]}_steps.zip"  # resume from an earlier checkpoint than the last
+    assert (run / f"rl_model_vecnormalize_{steps[1]}_steps.pkl").is_file()
+    before = load_stats(run / f"rl_model_vecnormalize_{steps[1]}_steps.pkl")
+    target = steps[1] + 128
+    out = train(["-n", str(target), "--resume", str(middle)])
     assert out.returncode == 0, out.stderr[-3000:]
-    config = json.loads((run / "config.json").read_text())
-    assert config["finished"] and config["trained_timesteps"] >= target
-    assert config["resumed_from"] == str(last)
-    after = load_stats(run / "final_model.vecnormalize.pkl")
-    # the statistics went on from the checkpoint's, not from scratch
-    assert after.obs_rms.count > before.obs_rms.count + 200
-    assert np.all(np.isfinite(after.obs_rms.mean))
+    assert f"finished at {target} steps" in out.stdout
+    after = load_stats(run / f"rl_model_vecnormalize_{target}_steps.pkl")
+    assert after.obs_rms.count > before.obs_rms.count + 100  # the statistics went on from the checkpoint's
     assert not (tmp_path / "ppo" / "TetherReelResidual-v1_2").exists()  # resumed in place
+    history = [e["timesteps"] for e in json.loads((run / "evaluations.json").read_text())["evaluations"]]
+    assert history == sorted(set(history)) and history[-1] == target  # the evaluations after the checkpoint dropped
+    assert set(history) >= {steps[0], steps[1]}
+    both = train(["--resume", str(middle), "-i", str(middle)])
+    assert both.returncode != 0 and "exclude each other" in both.stderr
 
 
 def test_the_log_objective_reward_returns_log_j0_minus_log_j():
@@ -126,29 +137,27 @@ def test_the_log_objective_reward_returns_log_j0_minus_log_j():
         LogObjectiveReward(gym.make("TetherReel-v1", n_beads=10), scale=0.0)
 
 
-def test_hyperparameters_exist_for_every_algorithm_and_env():
-    from agents.train import HYPERPARAMS_DIR, load_hyperparams
+def test_hyperparameters_exist_for_every_algorithm_and_env_and_the_zoo_reads_them(tmp_path):
+    from agents.train import HYPERPARAMS_DIR, experiment
     from agents.trained import ALGORITHMS
 
     for algo in ALGORITHMS:
         assert (HYPERPARAMS_DIR / f"{algo}.yml").is_file()
         for env_id in tether_env.ENV_IDS:
-            params = load_hyperparams(algo, env_id, {})
-            assert params["n_timesteps"] > 0 and "policy" in params
+            manager = experiment(algo, env_id, log_folder=tmp_path)
+            params, _ = manager.read_hyperparameters()
+            params, wrapper, _, _ = manager._preprocess_hyperparams(params)
+            assert manager.n_timesteps > 0 and "policy" in params
+            assert wrapper is not None and wrapper(gym.make(env_id, n_beads=10)).__class__ is LogObjectiveReward
+            assert manager.normalize and manager.normalize_kwargs["norm_reward"] is False
 
 
-def test_command_line_flags_have_help_and_bad_values_are_refused():
-    from agents.train import build_parser, parse_pairs
-
-    parser = build_parser()
-    for action in parser._actions:
-        assert action.help, action.dest
-    assert parse_pairs(["n_steps:64", "policy_kwargs:{net_arch: [8]}"], "--hyperparams") == {
-        "n_steps": 64, "policy_kwargs": {"net_arch": [8]}}
-    with pytest.raises(ValueError, match="key:value"):
-        parse_pairs(["n_steps"], "--hyperparams")
-    with pytest.raises(SystemExit):
-        parser.parse_args(["--algo", "dqn"])
+def test_bad_command_lines_are_refused(tmp_path):
+    for args in (["--algo", "dqn_typo"], ["--resume", str(tmp_path / "missing.zip")]):
+        out = train([*args, "-f", str(tmp_path)])
+        assert out.returncode != 0
+    assert "not a checkpoint" in out.stderr
+    assert "--resume" in train(["--help"]).stdout
 
 
 def test_the_same_seed_gives_the_same_training_run(tmp_path):
@@ -157,11 +166,11 @@ def test_the_same_seed_gives_the_same_training_run(tmp_path):
 
     from agents.train import main
 
-    args = ["--algo", "ppo", "-n", "128", "--n-envs", "1", "--seed", "3", *SMALL_ENV, "--hyperparams", *TINY["ppo"],
-            "--eval-freq", "0", "--no-progress-bar"]
+    args = ["--algo", "ppo", "-n", "128", "--seed", "3", *SMALL_ENV, "--hyperparams", *TINY["ppo"],
+            "--eval-freq", "0"]
     for name in ("a", "b"):
         assert main([*args, "-f", str(tmp_path / name)]) == 0
-    params = [PPO.load(tmp_path / name / "ppo" / "TetherReelResidual-v1_1" / "final_model.zip").policy.state_dict()
+    params = [PPO.load(tmp_path / name / "ppo" / RUN / "TetherReelResidual-v1.zip").policy.state_dict()
               for name in ("a", "b")]
     assert params[0].keys() == params[1].keys()
     for key in params[0]:
@@ -180,102 +189,109 @@ def test_a_stopped_run_saves_a_checkpoint(tmp_path, stop):
 
     args = ["--algo", "ppo", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "0", "--save-freq", "64",
             "-n", "100000", "-f", str(tmp_path)]
-    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), "--no-progress-bar", *args], cwd=ROOT,
+    proc = subprocess.Popen([sys.executable, str(ROOT / "train.py"), *args], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=ignore_sigint)
-    checkpoints = tmp_path / "ppo" / "TetherReelResidual-v1_1" / "checkpoints"
+    run = tmp_path / "ppo" / RUN
     deadline = time.time() + 300
-    while time.time() < deadline and not list(checkpoints.glob("rl_model_*_steps.zip")):
+    while time.time() < deadline and not list(run.glob("rl_model_*_steps.zip")):
         time.sleep(0.5)
     os.kill(proc.pid, sig)
-    _, err = proc.communicate(timeout=120)
+    out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err[-3000:]
-    config = json.loads((tmp_path / "ppo" / "TetherReelResidual-v1_1" / "config.json").read_text())
-    assert (checkpoints / f"rl_model_{config['trained_timesteps']}_steps.zip").is_file()
+    stopped = int(out.split("stopped at ")[1].split()[0])
+    assert (run / f"rl_model_{stopped}_steps.zip").is_file()
+    assert (run / f"rl_model_vecnormalize_{stopped}_steps.pkl").is_file()
 
 
-def test_a_resumed_evaluation_keeps_the_history_and_the_best_so_far(tmp_path):
-    from agents.callbacks import ObjectiveEvaluation
+def test_a_resumed_record_keeps_the_evaluations_up_to_the_checkpoint(tmp_path):
+    from stable_baselines3.common.callbacks import EvalCallback
 
-    earlier = [{"timesteps": 100, "objective_J_mean": 0.5}, {"timesteps": 200, "objective_J_mean": 0.3}]
+    from agents.callbacks import ObjectiveRecord
+    from agents.train import keep_evaluations
+
+    earlier = [{"timesteps": t, "objective_J_mean": j} for t, j in ((100, 0.5), (200, 0.3), (300, 0.1))]
     (tmp_path / "evaluations.json").write_text(json.dumps({"baselines": {}, "evaluations": earlier}))
+    resumed = ObjectiveRecord(tmp_path, "TetherReelResidual-v1", SMALL_KWARGS, (), resume_steps=200)
+    assert resumed.history == earlier[:2]
+    assert ObjectiveRecord(tmp_path, "TetherReelResidual-v1", SMALL_KWARGS, ()).history == []  # a new run
+    np.savez(tmp_path / "evaluations.npz", timesteps=np.array([100, 200, 300]),
+             results=-np.array([[0.5], [0.3], [0.1]]), ep_lengths=np.array([[5], [5], [5]]))
+    callback = EvalCallback(gym.make("TetherReel-v1", n_beads=10))
+    keep_evaluations(callback, tmp_path / "evaluations.npz", 200)
+    assert callback.evaluations_timesteps == [100, 200] and callback.best_mean_reward == pytest.approx(-0.3)
 
-    def make(resume):
-        return ObjectiveEvaluation("TetherReelResidual-v1", SMALL_KWARGS, tmp_path, eval_freq=100, n_scenarios=1,
-                                   baselines=(), save_best=lambda model, path: None, resume=resume)
 
-    resumed = make(True)
-    assert resumed.best == 0.3 and resumed.history == earlier
-    fresh = make(False)  # a new run folder starts its own record
-    assert fresh.best == math.inf and fresh.history == []
-
-
-def test_the_evaluation_of_a_randomised_env_flies_the_first_validation_scenarios(tmp_path):
+def test_the_evaluation_env_flies_the_first_validation_scenarios_in_order_every_time(tmp_path):
     from stable_baselines3 import PPO
-    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from agents.callbacks import ObjectiveEvaluation
+    from agents.callbacks import ValidationVecEnv, validation_scenarios
     from agents.evaluate import evaluate
 
-    kwargs = {"n_beads": 10, "design_point_fraction": 0.5}
-    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make("TetherReelResidualRandom-v1", **kwargs)]), n_steps=64,
-                seed=0)
-    model.set_logger(configure(str(tmp_path / "sb3_log"), []))  # not a folder in the system temp
-    saved = []
-    callback = ObjectiveEvaluation("TetherReelResidualRandom-v1", kwargs, tmp_path, eval_freq=1, n_scenarios=2,
-                                   baselines=("taper:distribution",), save_best=lambda m, path: saved.append(path))
-    callback.init_callback(model)
-    model.num_timesteps = 10
-    callback.on_step()
-    entry = callback.history[-1]
-    direct = evaluate(model, "validation", first=2, env_id="TetherReelResidualRandom-v1", env_kwargs=kwargs)
-    assert entry["objective_J"] == pytest.approx([e["metrics"]["objective_J"] for e in direct["episodes"]], rel=1e-9)
-    record = json.loads((tmp_path / "evaluations.json").read_text())
-    assert [s["drop_speed_fps"] for s in record["scenarios"]] == [e["scenario"]["drop_speed_fps"]
-                                                                   for e in direct["episodes"]]
-    law = evaluate("taper:distribution", "validation", first=2, env_kwargs={"n_beads": 10})
-    assert record["baselines"]["taper:distribution"]["objective_J"] == pytest.approx(
-        [e["metrics"]["objective_J"] for e in law["episodes"]], rel=1e-9)
-    assert saved == [tmp_path / "best_model.zip"]
+    env_id, kwargs = "TetherReelResidualRandom-v1", {"n_beads": 10, "design_point_fraction": 0.5}
+    model = PPO("MlpPolicy", DummyVecEnv([lambda: gym.make(env_id, **kwargs)]), n_steps=64, seed=0)
+    scenarios = validation_scenarios(env_id, kwargs, 3)
+    direct = evaluate(model, "validation", first=3, env_id=env_id, env_kwargs=kwargs)
+    js = [e["metrics"]["objective_J"] for e in direct["episodes"]]
+    for num_envs in (1, 2):
+        venv = ValidationVecEnv(env_id, kwargs, scenarios, num_envs, LogObjectiveReward)
+        for _ in range(2):  # every evaluation the same scenarios, each once
+            returns, _ = evaluate_policy(model, venv, n_eval_episodes=3, return_episode_rewards=True, warn=False)
+            assert sorted(-np.array(returns)) == pytest.approx(sorted(js), rel=1e-6)  # float32 rewards
+            # in order; the network run on a batch of observations rounds its actions differently
+            assert [m["objective_J"] for m in venv.finished_metrics()] == pytest.approx(js, rel=1e-8)
+    assert validation_scenarios("TetherReelResidual-v1", SMALL_KWARGS, 5) == [gym.make(
+        "TetherReelResidual-v1", **SMALL_KWARGS).unwrapped.base_scenario]
 
 
 @pytest.mark.slow
 def test_a_trained_agent_trains_on_in_a_new_run_with_its_statistics(tmp_path):
-    """``-i/--trained-agent``: a new run folder, the model's weights and statistics, the step count from zero."""
+    """The Zoo's ``-i/--trained-agent``: a new run folder, the model's weights and statistics."""
     args = ["--algo", "ppo", *SMALL_ENV, "--eval-freq", "0", "-f", str(tmp_path)]
     out = train([*args, "-n", "128", "--hyperparams", *TINY["ppo"]])
     assert out.returncode == 0, out.stderr[-3000:]
-    first = tmp_path / "ppo" / "TetherReelResidual-v1_1"
-    out = train([*args, "-n", "128", "-i", str(first / "final_model.zip"),
-                 "--hyperparams", *TINY["ppo"], "policy_kwargs:{log_std_init: -3.0}", "learning_rate:0.0"])
+    first = tmp_path / "ppo" / RUN
+    out = train([*args, "-n", "128", "-i", str(first / "TetherReelResidual-v1.zip"), "--hyperparams", *TINY["ppo"],
+                 "learning_rate:0.0"])
     assert out.returncode == 0, out.stderr[-3000:]
     second = tmp_path / "ppo" / "TetherReelResidual-v1_2"
-    config = json.loads((second / "config.json").read_text())
-    assert config["trained_agent"] == str(first / "final_model.zip") and config["finished"]
-    assert config["trained_timesteps"] == 128  # counted from zero in the new run
-
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    def load_stats(path):
-        return VecNormalize.load(str(path), DummyVecEnv([lambda: gym.make("TetherReel-v1", **SMALL_KWARGS)]))
-
-    before = load_stats(first / "final_model.vecnormalize.pkl")
-    after = load_stats(second / "final_model.vecnormalize.pkl")
+    before = load_stats(first / "TetherReelResidual-v1" / "vecnormalize.pkl")
+    after = load_stats(second / "TetherReelResidual-v1" / "vecnormalize.pkl")
     # went on from the model's statistics (128 steps, and the observation of each reset)
     assert before.obs_rms.count + 128 <= after.obs_rms.count <= before.obs_rms.count + 128 + 4
-    old, new = PPO.load(first / "final_model.zip"), PPO.load(second / "final_model.zip")
-    assert np.allclose(new.policy.log_std.detach().numpy(), -3.0)  # reset, and not trained at a zero rate
-    for name, value in old.policy.state_dict().items():  # the weights are the model's
-        if name != "log_std":
-            assert np.array_equal(value.numpy(), new.policy.state_dict()[name].numpy()), name
-    out = train([*args, "-n", "64", "-i", str(first / "final_model.zip"), "--hyperparams", *TINY["ppo"],
-                 "learning_rate:0.0"])  # the file's log_std_init does not reset the noise
-    assert out.returncode == 0, out.stderr[-3000:]
-    kept = PPO.load(tmp_path / "ppo" / "TetherReelResidual-v1_3" / "final_model.zip")
-    assert np.array_equal(kept.policy.log_std.detach().numpy(), old.policy.log_std.detach().numpy())
-    both = train([*args, "-n", "128", "-i", str(first / "final_model.zip"), "--resume", str(first / "final_model.zip")])
-    assert both.returncode != 0 and "exclude each other" in both.stderr
+    from stable_baselines3 import PPO
+
+    old, new = PPO.load(first / "TetherReelResidual-v1.zip"), PPO.load(second / "TetherReelResidual-v1.zip")
+    for name, value in old.policy.state_dict().items():  # the weights are the model's (a zero learning rate)
+        assert np.array_equal(value.numpy(), new.policy.state_dict()[name].numpy()), name
+
+
+@pytest.mark.slow
+def test_an_optuna_study_from_two_processes_shares_one_journal(tmp_path):
+    """``--optimize --storage JOURNAL --study-name S`` from two processes at once: one study, trials from both."""
+    import optuna
+
+    journal = tmp_path / "study.log"
+    args = ["--algo", "ppo", "--optimize", "--n-trials", "2", "-n", "64", *SMALL_ENV, "--hyperparams",
+            "n_steps:64", "batch_size:32", "n_epochs:1", "--eval-episodes", "1", "--n-evaluations", "1",
+            "--sampler", "random", "--pruner", "none", "--no-optim-plots", "--storage", str(journal),
+            "--study-name", "shared"]
+    procs = [subprocess.Popen([sys.executable, str(ROOT / "train.py"), *args, "-f", str(tmp_path / name),
+                               "--seed", str(seed)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True) for seed, name in enumerate(("a", "b"))]
+    for proc in procs:
+        _, err = proc.communicate(timeout=600)
+        assert proc.returncode == 0, err[-3000:]
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    study = optuna.load_study(study_name="shared", storage=storage)
+    trials = study.get_trials(states=[optuna.trial.TrialState.COMPLETE])
+    assert len(trials) == 4
+    workers = {json.loads(line)["worker_id"].rsplit("-", 1)[0] for line in journal.read_text().splitlines()
+               if json.loads(line)["op_code"] == 4}  # 4: a trial created
+    assert len(workers) == 2  # both processes wrote trials
+    # the objective is minus the mean J on the validation scenarios (here the design point), each trial's own
+    assert all(-1.0 < t.value < 0.0 for t in trials)
 
 
 def test_an_interrupt_while_a_file_is_written_waits_until_it_is_complete():

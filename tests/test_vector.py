@@ -164,20 +164,24 @@ def test_a_nominal_flight_flown_in_pieces_lands_where_it_lands_whole():
     assert nominal_flight(scenario) is None  # landed and cached
 
 
-def test_train_py_envs_with_the_log_reward_match_dummy_vec_env():
-    pytest.importorskip("stable_baselines3")
+def test_train_py_envs_with_the_log_reward_match_dummy_vec_env(tmp_path):
+    pytest.importorskip("rl_zoo3")
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from agents.train import make_vec_env
-    from tether_env.wrappers import REWARD_WRAPPERS
+    from agents.train import experiment
+    from tether_env.sb3 import TetherReelVecEnv
+    from tether_env.wrappers import LogObjectiveReward
 
     kwargs = {"n_beads": 25, "observation": "privileged"}
-    batch = make_vec_env("TetherReelResidualRandom-v1", kwargs, "log_objective", 3, seed=4)
-    dummy = DummyVecEnv(
-        [lambda: Monitor(REWARD_WRAPPERS["log_objective"](gym.make("TetherReelResidualRandom-v1", **kwargs)))] * 3
-    )
+    manager = experiment("ppo", "TetherReelResidualRandom-v1", log_folder=tmp_path, env_kwargs=kwargs,
+                         hyperparams={"n_envs": 3}, seed=4)
+    model, _ = manager.setup_experiment()
+    batch = model.get_vec_normalize_env().venv  # the Zoo's envs, under its VecNormalize
+    assert isinstance(batch, TetherReelVecEnv)
+    dummy = DummyVecEnv([lambda: Monitor(LogObjectiveReward(gym.make("TetherReelResidualRandom-v1", **kwargs)))] * 3)
     dummy.seed(4)
+    batch.seed(4)
     info, done = step_both(batch, dummy, episodes=4)
     assert all("episode" in i for i, d in zip(info, done, strict=True) if d)  # the Monitor outside the batch
 
@@ -195,7 +199,8 @@ def test_a_wrapper_that_changes_the_action_is_caught():
     with pytest.raises(RuntimeError, match="changed the action"):
         batch.step(np.full((2, 1), 0.8, dtype=np.float32))
     with pytest.raises(ValueError, match="batchable_env"):
-        TetherReelVecEnv([lambda: gym.make("TetherReel-v1", n_beads=25)])
+        TetherReelVecEnv([lambda: te.env.TetherReelEnv(n_beads=25)])
+    TetherReelVecEnv([lambda: gym.make("TetherReel-v1", n_beads=25)])  # gym.make builds a batchable env
 
 
 def test_a_batch_with_a_coarse_tail_matches_the_single_envs_with_it():

@@ -3,8 +3,8 @@ TetherReelResidualRandom-v1: &random
   n_timesteps: 200000
   policy: MlpPolicy
   n_envs: 2
-  normalize: true
-  env_wrapper: log_objective
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_wrapper: tether_env.wrappers.LogObjectiveReward
   env_kwargs: {n_beads: 25}
   n_steps: 32
   gamma: 0.999

@@ -1,10 +1,10 @@
-# PPO (Stable-Baselines3), keyed by env id. See agents/train.py for the special keys.
+# PPO (Stable-Baselines3), keyed by env id. The RL Zoo's format: see its hyperparams/ folder.
 TetherReelResidualRandom-v1: &residual
   n_timesteps: 300000
   policy: MlpPolicy
   n_envs: 1                  # at 100 beads one env steps faster than two on 2 cores
-  normalize: true            # observations only (norm_reward false)
-  env_wrapper: log_objective # -J spans ten orders of magnitude; log J is bounded
+  normalize: "{'norm_obs': True, 'norm_reward': False}"  # observations only (norm_reward false)
+  env_wrapper: tether_env.wrappers.LogObjectiveReward # -J spans ten orders of magnitude; log J is bounded
   env_kwargs:
     n_beads: 100             # the bead count of every evaluation
   n_steps: 1024

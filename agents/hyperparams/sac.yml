@@ -3,8 +3,8 @@ TetherReelResidualRandom-v1: &random
   n_timesteps: 20000
   policy: MlpPolicy
   n_envs: 1
-  normalize: true
-  env_wrapper: log_objective
+  normalize: "{'norm_obs': True, 'norm_reward': False}"
+  env_wrapper: tether_env.wrappers.LogObjectiveReward
   env_kwargs: {n_beads: 25}
   learning_rate: 3.0e-4
   buffer_size: 100000
