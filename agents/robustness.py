@@ -1,7 +1,7 @@
 """Robustness of policies off design: one-axis sweeps and a pinned scenario set.
 
 ``python -m agents.robustness --policies none,llm,lrm,PATH.zip,... --out DIR [--points N]
-[--scenarios SET] [--first K] [--n-beads B] [--jobs J]``
+[--scenarios SET] [--first K] [--n-beads B] [--jobs J] [--ray ADDRESS]``
 
 Each entry of ``--policies`` is a specification as in :mod:`agents.evaluate` (``none``,
 ``llm``, ``lrm``, ``taper``, ``LAW:NAME`` for a saved design, or a trained model ``.zip``),
@@ -22,9 +22,11 @@ Every policy flies the same scenarios:
     :data:`NEIGHBOURHOOD_STEPS` (-10 % to +10 %), where a law designed at the point shows
     how sharp its optimum is.
 
-Episodes run through :func:`agents.evaluate.evaluate` with pinned scenarios, in a process
-pool of ``--jobs`` workers over (policy, chunk of scenarios) tasks (in this process with
-``--jobs 1``); the results keep a fixed order whatever the scheduling.
+Episodes run through :func:`agents.evaluate.evaluate` with pinned scenarios, as
+(policy, chunk of scenarios) tasks of :func:`agents.pool.run_tasks`: a local pool of
+``--jobs`` workers (in this process with ``--jobs 1``), or a Ray cluster with ``--ray
+ADDRESS`` (``local`` starts one here); the results keep a fixed order whatever the
+scheduling.
 
 DIR receives:
 
@@ -54,11 +56,9 @@ import argparse
 import csv
 import json
 import math
-import multiprocessing
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -76,6 +76,7 @@ from tether_env.metrics import DIVERGED_J
 from tether_env.params import Scenario, ScenarioRanges
 
 from .evaluate import SUMMARY_KEYS, episode_J, evaluate, statistics
+from .pool import run_tasks
 from .scenarios import CONDITIONS, scenario_set
 
 METRICS = SUMMARY_KEYS
@@ -254,8 +255,9 @@ def fly_all(
     jobs: int = 2,
     env_id: str | None = None,
     chunk_size: int = CHUNK_SIZE,
+    address: str | None = None,
 ) -> list[list[dict[str, Any]]]:
-    """Every policy over the same scenarios, in a process pool.
+    """Every policy over the same scenarios, in a process pool or on a Ray cluster.
 
     Parameters
     ----------
@@ -266,11 +268,13 @@ def fly_all(
     n_beads : int
         Tether beads of the env.
     jobs : int
-        Worker processes (``ProcessPoolExecutor`` with the ``spawn`` context); 1 runs here.
+        Local worker processes (:func:`agents.pool.run_tasks`); 1 runs here.
     env_id : str, optional
         Registered env id (a trained model's own by default).
     chunk_size : int
         Most scenarios in one task.
+    address : str, optional
+        A Ray cluster's address (``"local"``: start one here); None: the local pool.
 
     Returns
     -------
@@ -284,12 +288,7 @@ def fly_all(
     def args(task: tuple[int, int]) -> tuple[str, list[Scenario], int, str | None]:
         return policies[task[0]].spec, cases[task[1]:task[1] + chunk], n_beads, env_id
 
-    if jobs <= 1:
-        results = [run_chunk(*args(task)) for task in tasks]
-    else:
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(run_chunk, *args(task)) for task in tasks]
-            results = [f.result() for f in futures]
+    results = run_tasks(run_chunk, [args(task) for task in tasks], jobs=jobs, address=address)
     out: list[list[dict[str, Any]]] = [[] for _ in policies]
     for (p, _), episodes in zip(tasks, results, strict=True):
         out[p].extend(episodes)
@@ -543,6 +542,7 @@ def robustness(
     jobs: int = 2,
     env_id: str | None = None,
     verbose: bool = True,
+    address: str | None = None,
 ) -> dict[str, Any]:
     """Fly every policy over the sweeps and the scenario set, and write the tables, figures and summary.
 
@@ -566,6 +566,8 @@ def robustness(
         Registered env id (a trained model's own by default; scenarios are pinned through reset options).
     verbose : bool
         Print progress and the summary table.
+    address : str, optional
+        Run on this Ray cluster (``"local"``: start one here) instead of the local pool.
 
     Returns
     -------
@@ -593,7 +595,7 @@ def robustness(
         print(f"{len(entries)} policies x {len(cases)} scenarios ({len(sweep)} on the axes, {len(tests)} of "
               f"{scenarios}, {1 + len(near)} at and around the design point), {n_beads} beads, {jobs} jobs", flush=True)
     t0 = time.perf_counter()
-    flown = fly_all(entries, cases, n_beads=n_beads, jobs=jobs, env_id=env_id)
+    flown = fly_all(entries, cases, n_beads=n_beads, jobs=jobs, env_id=env_id, address=address)
     wall = time.perf_counter() - t0
     on_axes = [eps[:len(sweep)] for eps in flown]
     on_tests = [eps[len(sweep):len(sweep) + len(tests)] for eps in flown]
@@ -665,9 +667,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--n-beads", type=int, default=100, help="tether beads (default 100)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--env", default=None, help="registered env id (default: a trained model's own)")
+    parser.add_argument("--ray", default=None, metavar="ADDRESS",
+                        help="run on this Ray cluster ('auto', 'ray://head:10001'; 'local' starts one here)")
     args = parser.parse_args(argv)
     summary = robustness(args.policies, args.out, points=args.points, scenarios=args.scenarios, first=args.first,
-                         n_beads=args.n_beads, jobs=args.jobs, env_id=args.env)
+                         n_beads=args.n_beads, jobs=args.jobs, env_id=args.env, address=args.ray)
     summary["command"] = " ".join(["python -m agents.robustness", *(argv if argv is not None else sys.argv[1:])])
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0

@@ -154,3 +154,14 @@ def test_pool_gives_the_same_results_in_order():
     assert [[e["metrics"] for e in eps] for eps in serial] == [[e["metrics"] for e in eps] for eps in pooled]
     assert [e["scenario"]["drop_speed_fps"] for e in pooled[1]] == [s.drop_speed_fps for s in cases]
     assert not any(math.isnan(e["metrics"]["objective_J"]) for eps in pooled for e in eps)
+
+
+@pytest.mark.slow
+def test_a_ray_instance_gives_the_pool_s_results_in_order():
+    """The Ray path (``--ray local``), where Ray is installed (the ``ray`` extra)."""
+    pytest.importorskip("ray")
+    policies = rb.parse_policies("none,llm:design_point")
+    cases = load_set("validation", 10)[:3]
+    pooled = rb.fly_all(policies, cases, n_beads=10, jobs=1, chunk_size=2)
+    on_ray = rb.fly_all(policies, cases, n_beads=10, jobs=2, chunk_size=2, address="local")
+    assert [[e["metrics"] for e in eps] for eps in on_ray] == [[e["metrics"] for e in eps] for eps in pooled]
