@@ -310,3 +310,28 @@ def test_an_interrupt_while_a_file_is_written_waits_until_it_is_complete():
     with holding_interrupts():  # the interrupt was spent: the next write is not stopped
         written.append("next")
     assert written[-1] == "next"
+
+
+@pytest.mark.slow
+def test_several_seeds_train_and_aggregate_in_one_command(tmp_path):
+    from agents.seeds import main
+
+    flags = ["--algo", "ppo", "-n", "128", "--env", "TetherReelResidualRandom-v1", "--env-kwargs", "n_beads:10",
+             "--hyperparams", *TINY["ppo"], "--eval-freq", "64", "--eval-episodes", "2"]
+    assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", *flags]) == 0
+    summary = json.loads((tmp_path / "tiny" / "seeds.json").read_text())
+    assert summary["seeds"] == [0, 1] and summary["n_scenarios"] == 2
+    from agents.seeds import kept_evaluation
+
+    means = [np.mean(kept_evaluation(Path(r))["objective_J"]) for r in summary["runs"]]
+    assert [p["objective_J_mean"] for p in summary["per_seed"]] == pytest.approx(means)
+    assert summary["worst_seed_J_mean"] == pytest.approx(max(means))
+    j = summary["objective_J"]["mean"]
+    assert j["value"] == pytest.approx(np.mean(means)) and j["low"] <= j["value"] <= j["high"]
+    assert set(summary["baselines_J_mean"]) == {"llm:distribution", "lrm:distribution", "taper:distribution"}
+    # a second call trains nothing: the runs are there
+    runs = sorted(tmp_path.glob("tiny/seed_*/ppo/*"))
+    assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--aggregate-only"]) == 0
+    assert sorted(tmp_path.glob("tiny/seed_*/ppo/*")) == runs
+    with pytest.raises(SystemExit):
+        main(["--seeds", "0", "0", "--out", str(tmp_path)])

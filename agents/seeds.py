@@ -1,0 +1,154 @@
+"""Several seeds of one training configuration, trained and aggregated by one command.
+
+``python -m agents.seeds --seeds 0 1 2 3 4 [--name NAME] [--out DIR] [--jobs J] [--ray ADDRESS]
+[--aggregate-only] TRAIN_FLAGS...``
+
+Every flag this command does not know goes to ``python train.py`` (``--algo ppo -n 300000
+--hyperparams ...``). Seed ``S`` trains with ``--seed S -f DIR/NAME/seed_S`` (its run
+folder ``DIR/NAME/seed_S/<algo>/<env>_1``), the seeds spread over a local pool of ``--jobs``
+processes or a Ray cluster (:mod:`agents.pool`; on a cluster the run folders are written
+on the nodes, so ``DIR`` should be a shared file system). A seed whose run folder exists
+is not trained again, so a stopped study picks up where it was.
+
+Then the runs are aggregated (``--aggregate-only`` does only that): each seed's kept
+model is its evaluation with the lowest mean J on the evaluation scenarios (the first
+``--eval-episodes`` of the validation set, the Zoo's ``best_model.zip``), and its J on each
+of them is a row of a seeds-by-scenarios score matrix. ``DIR/NAME/seeds.json`` and the
+printed table give, over the seeds, the mean and the interquartile mean (IQM) of J with
+95 % stratified-bootstrap intervals (``rliable``), the median and worst seed's mean J, each
+seed's figure, and the fixed laws' mean J on the same scenarios. These are validation
+figures, for choosing among configurations; the sealed test set is flown only for final
+figures (:mod:`agents.evaluate`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .pool import check_jobs, run_tasks
+
+ROOT = Path(__file__).resolve().parent.parent
+BOOTSTRAP_REPS = 2000
+"""Bootstrap resamples of the intervals."""
+
+
+def train_seed(train_flags: Sequence[str], seed: int, folder: str) -> str:
+    """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) unless its run exists; its run folder."""
+    runs = sorted(Path(folder).glob("*/*/evaluations.json"))
+    if not runs:
+        cmd = [sys.executable, str(ROOT / "train.py"), *train_flags, "--seed", str(seed), "-f", folder]
+        out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
+        (Path(folder) / "train.log").write_text(out.stdout + out.stderr)
+        if out.returncode != 0:
+            raise RuntimeError(f"seed {seed} failed ({out.returncode}); see {folder}/train.log:\n{out.stderr[-2000:]}")
+        runs = sorted(Path(folder).glob("*/*/evaluations.json"))
+    if len(runs) != 1:
+        raise RuntimeError(f"seed {seed}: expected one run with evaluations in {folder}, found {len(runs)}")
+    return str(runs[0].parent)
+
+
+def kept_evaluation(run: Path) -> dict[str, Any]:
+    """The run's evaluation with the lowest mean J (its best model), with the run's scenarios and baselines."""
+    record = json.loads((run / "evaluations.json").read_text())
+    if not record["evaluations"]:
+        raise ValueError(f"{run} has no evaluation")
+    best = min(record["evaluations"], key=lambda e: e["objective_J_mean"])
+    return {"timesteps": best["timesteps"], "objective_J": best["objective_J"], "scenarios": record["scenarios"],
+            "baselines": {k: v["objective_J"] for k, v in record["baselines"].items()}}
+
+
+def interval_estimates(scores: np.ndarray, seed: int = 0) -> dict[str, dict[str, float]]:
+    """Mean and IQM of a runs-by-tasks score matrix with 95 % stratified-bootstrap intervals (``rliable``)."""
+    from rliable import library, metrics
+
+    def aggregates(x: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])
+
+    point, intervals = library.get_interval_estimates({"J": scores}, aggregates, reps=BOOTSTRAP_REPS,
+                                                      random_state=np.random.RandomState(seed))
+    return {name: {"value": float(point["J"][i]), "low": float(intervals["J"][0, i]),
+                   "high": float(intervals["J"][1, i])} for i, name in enumerate(("mean", "iqm"))}
+
+
+def aggregate(runs: Sequence[Path], seeds: Sequence[int]) -> dict[str, Any]:
+    """The figures of ``seeds.json`` (module docstring) from each seed's run folder."""
+    kept = [kept_evaluation(run) for run in runs]
+    if any(k["scenarios"] != kept[0]["scenarios"] for k in kept):
+        raise ValueError("the seeds were evaluated on different scenarios: they cannot be aggregated")
+    scores = np.array([k["objective_J"] for k in kept], dtype=float)
+    per_seed = scores.mean(axis=1)
+    return {
+        "seeds": list(seeds),
+        "runs": [str(r) for r in runs],
+        "n_scenarios": scores.shape[1],
+        "per_seed": [{"seed": s, "kept_at": k["timesteps"], "objective_J_mean": float(m)}
+                     for s, k, m in zip(seeds, kept, per_seed, strict=True)],
+        "objective_J": interval_estimates(scores),
+        "median_seed_J_mean": float(np.median(per_seed)),
+        "worst_seed_J_mean": float(per_seed.max()),
+        "baselines_J_mean": {k: float(np.mean(v)) for k, v in kept[0]["baselines"].items()},
+    }
+
+
+def markdown(summary: dict[str, Any]) -> str:
+    """The summary as a table."""
+    j = summary["objective_J"]
+    lines = [f"{len(summary['seeds'])} seeds on {summary['n_scenarios']} validation scenarios (each seed's kept model)",
+             "", "| mean J (95 % CI) | IQM J (95 % CI) | median seed | worst seed |", "| --- | --- | --- | --- |",
+             f"| {j['mean']['value']:.4g} ({j['mean']['low']:.4g}-{j['mean']['high']:.4g}) | "
+             f"{j['iqm']['value']:.4g} ({j['iqm']['low']:.4g}-{j['iqm']['high']:.4g}) | "
+             f"{summary['median_seed_J_mean']:.4g} | {summary['worst_seed_J_mean']:.4g} |", ""]
+    lines += [f"- seed {p['seed']}: mean J {p['objective_J_mean']:.4g}, kept at {p['kept_at']} steps"
+              for p in summary["per_seed"]]
+    lines += [f"- `{law}` on the same scenarios: mean J {value:.4g}"
+              for law, value in summary["baselines_J_mean"].items()]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(prog="python -m agents.seeds", description=__doc__.splitlines()[0],
+                                     epilog="Every other flag goes to python train.py.")
+    parser.add_argument("--seeds", type=int, nargs="+", required=True, help="the seeds to train")
+    parser.add_argument("--name", default="study", help="the study's folder name under --out (default study)")
+    parser.add_argument("--out", type=Path, default=Path("logs/seeds"), help="parent folder (default logs/seeds)")
+    parser.add_argument("--jobs", type=int, default=2, help="seeds trained at once (default 2)")
+    parser.add_argument("--ray", default=None, metavar="ADDRESS", help="train the seeds on this Ray cluster")
+    parser.add_argument("--aggregate-only", action="store_true", help="aggregate the runs already there")
+    args, train_flags = parser.parse_known_args(argv)
+    check_jobs(args.jobs)
+    if len(set(args.seeds)) != len(args.seeds):
+        raise SystemExit(f"--seeds must differ, got {args.seeds}")
+    if {"--seed", "-f", "--log-folder"} & set(train_flags):
+        raise SystemExit("--seed and -f are this command's to set, one per seed")
+    study = args.out / args.name
+    folders = [str((study / f"seed_{s}").resolve()) for s in args.seeds]
+    for folder in folders:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+    if args.aggregate_only:
+        runs = [Path(train_seed([], s, f)) if list(Path(f).glob("*/*/evaluations.json")) else None
+                for s, f in zip(args.seeds, folders, strict=True)]
+        if any(r is None for r in runs):
+            raise SystemExit(f"--aggregate-only: no run yet for seeds "
+                             f"{[s for s, r in zip(args.seeds, runs, strict=True) if r is None]}")
+        paths = [r for r in runs if r is not None]
+    else:
+        tasks = [(train_flags, s, f) for s, f in zip(args.seeds, folders, strict=True)]
+        paths = [Path(p) for p in run_tasks(train_seed, tasks, jobs=args.jobs, address=args.ray)]
+    summary = aggregate(paths, args.seeds)
+    summary["command"] = " ".join(["python -m agents.seeds", *(argv if argv is not None else sys.argv[1:])])
+    (study / "seeds.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(markdown(summary), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
