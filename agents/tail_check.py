@@ -21,7 +21,7 @@ from tether_env.env import TetherReelEnv
 from tether_env.params import check_range
 from tether_env.registration import ENV_KWARGS
 from tether_env.simulate import clear_nominal_cache
-from tether_env.tail import DEFAULT_TAIL_BEADS, nominal_impact_with_tail_ft
+from tether_env.tail import DEFAULT_TAIL_BEADS, clear_tail_cache
 
 VALIDATION_METRICS = (
     "objective_J", "miss_distance_ft", "t_steady_s", "max_tension_lbf", "max_follower_accel_g",
@@ -53,7 +53,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for seed in range(args.scenarios):
         for name, env in envs.items():
             clear_nominal_cache()
-            nominal_impact_with_tail_ft.cache_clear()
+            clear_tail_cache()
             start = time.perf_counter()
             env.reset(seed=seed)
             done = False

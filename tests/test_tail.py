@@ -8,7 +8,7 @@ import pytest
 
 import tether_env  # noqa: F401
 from agents.tail_check import main as validate
-from tether_env.tail import nominal_impact_with_tail_ft
+from tether_env.tail import clear_tail_cache
 
 
 def fly(env, seed):
@@ -39,7 +39,7 @@ def test_the_tail_leaves_the_deployment_window_alone_and_j_within_its_bound():
 
 
 def test_the_validation_command_writes_its_bounds(tmp_path):
-    nominal_impact_with_tail_ft.cache_clear()
+    clear_tail_cache()
     out = tmp_path / "tail.json"
     assert validate(["--scenarios", "3", "--beads", "25", "--tail-beads", "6", "--json", str(out)]) == 0
     import json
@@ -62,3 +62,25 @@ def test_a_flight_cut_short_with_a_tail_is_truncated_as_without(max_flight_time_
             done = terminated or truncated
         outcomes.append((terminated, truncated, info["metrics"]))
     assert outcomes[0] == outcomes[1] == (False, True, None)
+
+
+def test_a_no_brake_flight_with_a_tail_cut_into_pieces_lands_on_the_same_bits():
+    from tether_env import Scenario, ScenarioRanges
+    from tether_env.simulate import advance_many
+    from tether_env.tail import nominal_impact_with_tail_ft, nominal_impacts_with_tail_ft, nominal_tail_flight
+
+    scenarios = ScenarioRanges().draw(3, 5, Scenario(n_beads=25))
+    clear_tail_cache()
+    serial = [nominal_impact_with_tail_ft(s, 6) for s in scenarios]
+    clear_tail_cache()
+    flights = [nominal_tail_flight(s, 6) for s in scenarios]
+    for _ in range(12):  # a piece of each at a time, side by side, as a batch flies them
+        pieces = [(f, p) for f in flights if (p := f.piece()) is not None]
+        outcomes = advance_many([p[0] for _, p in pieces], [p[1] for _, p in pieces],
+                                stop_at_lock=[p[2] for _, p in pieces])
+        for (flight, _), outcome in zip(pieces, outcomes, strict=True):
+            flight.advanced(outcome)
+    assert flights[0].sim.locked  # the pieces went past the lock
+    nominal_impacts_with_tail_ft([(s, 6) for s in scenarios[:2]])  # two finished together, the last alone
+    assert [nominal_impact_with_tail_ft(s, 6) for s in scenarios] == serial
+    assert nominal_tail_flight(scenarios[0], 6) is None  # cached

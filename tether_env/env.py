@@ -142,7 +142,7 @@ from .laws import ReelLaw
 from .metrics import DIVERGED_J, compute_metrics, objective_term
 from .params import ObjectiveParams, Scenario, ScenarioRanges, check_range
 from .simulate import Deployment, SimulationDivergedError, nominal_impact_ft
-from .tail import check_tail_beads, fly_tail, nominal_impact_with_tail_ft, tail_result
+from .tail import TailFlight, check_tail_beads, nominal_impact_with_tail_ft, tail_result
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 
 SENSOR_SCALES = {
@@ -243,7 +243,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         self.observation_space = spaces.Box(self._obs_low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self.scenario = self.base_scenario
         self.sim: Deployment | None = None
-        self._tail: Deployment | None = None
+        self._rest: TailFlight | None = None
         self._terms = dict.fromkeys(TERMS, 0.0)
         self._done = False
         self._renderer: Any = None
@@ -287,7 +287,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         else:
             self.scenario = self.base_scenario
         self.sim = Deployment(self.scenario, self.passive_law)
-        self._tail = None
+        self._rest = None
         if self.control_interval_s < self.sim.dt * (1 - 1e-9):
             raise ValueError(
                 f"control_interval_s must be at least the physics step {self.sim.dt:.3g} s, "
@@ -354,13 +354,29 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         """Once the reel has locked: the rest of the flight, to impact or the time limit.
 
         At the env's own count, or with ``tail_beads`` its settled end on a coarse line
-        (:func:`tether_env.tail.fly_tail`).
+        (:meth:`rest_with_tail`).
         """
         sim = self.deployment
         if self.tail_beads is None:
             sim.advance(self.flight_time_left_s)
         else:
-            self._tail = fly_tail(sim, self.tail_beads, self.max_flight_time_s, self.objective)
+            self.rest_with_tail().fly()
+
+    def rest_with_tail(self) -> TailFlight:
+        """With ``tail_beads``, once the reel has locked: the rest of the flight, for the caller to fly.
+
+        :meth:`fly_rest` flies it here; a batch flies many together (:func:`tether_env.tail.fly_many`).
+        """
+        if self.tail_beads is None or not self.deployment.locked:
+            raise RuntimeError("rest_with_tail needs tail_beads and a locked reel")
+        self._rest = TailFlight(self.deployment, self.tail_beads, self.max_flight_time_s, self.objective)
+        return self._rest
+
+    @property
+    def landed(self) -> bool:
+        """Whether the flight (its coarse tail, if it took one) has reached the ground."""
+        tail = self._rest.tail if self._rest is not None else None
+        return (tail if tail is not None else self.deployment).impacted
 
     @property
     def flight_time_left_s(self) -> float:
@@ -376,14 +392,14 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         sim = self.sim
         assert sim is not None
         final: dict[str, float] | None = None
-        end = self._tail if self._tail is not None else sim
-        if not diverged and end.impacted:
+        tail = self._rest.tail if self._rest is not None else None
+        if not diverged and self.landed:
             try:
                 if self.tail_beads is None:
                     nominal = nominal_impact_ft(self.scenario)
                 else:
                     nominal = nominal_impact_with_tail_ft(self.scenario, self.tail_beads)
-                final = compute_metrics(tail_result(sim, self._tail), nominal, self.objective)
+                final = compute_metrics(tail_result(sim, tail), nominal, self.objective)
             except SimulationDivergedError:
                 diverged = True
         if final is not None:
@@ -406,6 +422,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = float(sum(reward_terms.values()))
         self._terms = new
         terminated = diverged or final is not None
+        end = tail if tail is not None else sim
         truncated = not terminated and end.time_s >= self.max_flight_time_s - 0.5 * end.dt
         self._done = terminated or truncated
         info = self._info(reward_terms)

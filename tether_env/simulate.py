@@ -254,7 +254,7 @@ class Deployment:
 
 
 def advance_many(
-    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool = False
+    deployments: Sequence[Deployment], durations_s: Sequence[float], *, stop_at_lock: bool | Sequence[bool] = False
 ) -> list[int | SimulationDivergedError]:
     """:meth:`Deployment.advance` for many deployments, their physics in one compiled call per round.
 
@@ -263,6 +263,8 @@ def advance_many(
     each, spread over the cores). A round ends when every run has returned; a run whose
     record buffer filled is grown and goes on in the next round. The runs are handed to the
     cores one at a time, so that a long flight does not hold up a core's share of short ones.
+
+    ``stop_at_lock``: one flag for all, or one per deployment.
 
     Returns
     -------
@@ -273,6 +275,9 @@ def advance_many(
         raise ValueError(
             f"durations_s must hold one duration per deployment ({len(deployments)}), got {len(durations_s)}"
         )
+    stops = [bool(stop_at_lock)] * len(deployments) if isinstance(stop_at_lock, bool) else list(stop_at_lock)
+    if len(stops) != len(deployments):
+        raise ValueError(f"stop_at_lock must be one flag or one per deployment ({len(deployments)}), got {len(stops)}")
     remaining = [d._steps_in(t) for d, t in zip(deployments, durations_s, strict=True)]
     outcome: list[int | SimulationDivergedError] = [dyn.STATUS_TIME] * len(deployments)
     active = [i for i, d in enumerate(deployments) if remaining[i] > 0 and not d.impacted]
@@ -282,7 +287,7 @@ def advance_many(
         n_rec = np.array([d._n_rec for d in runs], dtype=np.int64)
         status = np.zeros(len(runs), dtype=np.int64)
         if len(runs) == 1:  # the same kernel without waking the thread pool
-            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stop_at_lock)
+            status[0], n_rec[0] = runs[0]._integrate(remaining[active[0]], stops[active[0]])
         else:
             with numba.parallel_chunksize(1):
                 dyn.integrate_many(  # type: ignore[call-arg]
@@ -292,7 +297,7 @@ def advance_many(
                     np.array([remaining[i] for i in active], dtype=np.int64),
                     np.array([d.steps_per_record for d in runs], dtype=np.int64),
                     typed.List([d._rec for d in runs]), typed.List([d._rec_tension for d in runs]),
-                    n_rec, np.full(len(runs), stop_at_lock), status,
+                    n_rec, np.array([stops[i] for i in active]), status,
                 )
         still = []
         for k, (i, d) in enumerate(zip(active, runs, strict=True)):
@@ -314,6 +319,8 @@ NOMINAL_CACHE_SIZE = 256
 """Nominal impact points kept (the most recent scenarios), and nominal flights kept in progress."""
 NOMINAL_MAX_TIME_S = 300.0
 """Flight time within which a nominal flight must reach the ground [s]."""
+NOMINAL_CHUNK_S = 1.0
+"""Flight time of a no-brake flight [s] flown beside each step of a batch (:func:`tether_env.vector.step_many`)."""
 
 
 def _keep(cache: OrderedDict, key: Any, value: Any) -> None:

@@ -18,7 +18,8 @@ same tail, so that the coarse line's small drift cancels in the miss distance.
 from __future__ import annotations
 
 import dataclasses
-import functools
+from collections import OrderedDict
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from . import physics as dyn
 from .metrics import relative_acceleration_g
 from .params import ObjectiveParams, Scenario
 from .result import DeploymentResult
-from .simulate import NOMINAL_MAX_TIME_S, Deployment
+from .simulate import NOMINAL_CHUNK_S, NOMINAL_MAX_TIME_S, Deployment, SimulationDivergedError, _keep, advance_many
 from .units import FOOT_M
 
 SETTLED_S = 2.0
@@ -84,6 +85,76 @@ def coarse_line(sim: Deployment, tail_beads: int) -> Deployment:
     return tail
 
 
+class TailFlight:
+    """A flight to ground impact (or ``max_time_s``) whose settled end takes a coarse line, a piece at a time.
+
+    :meth:`piece` names the next piece, ``(deployment, duration [s], stop at the reel's
+    lock)``, or None once the flight is over; whoever drives the flight advances that piece
+    (:meth:`~tether_env.simulate.Deployment.advance`, or :func:`~tether_env.simulate.advance_many`
+    beside other flights) and reports its outcome to :meth:`advanced`. The pieces:
+
+    1. while the reel has not locked (a no-brake run from release): the fine line to the
+       lock, ``lock_piece_s`` at a time;
+    2. while the follower has not settled (:func:`settled`): the fine line, :data:`CHECK_S`
+       at a time;
+    3. then the coarse line (:func:`coarse_line`, :attr:`tail`) to the end, in one piece.
+
+    Since a deployment cut into pieces integrates to the same bits, every way of driving it
+    (:meth:`fly` here, :func:`fly_many` over the cores) gives the same flight.
+    """
+
+    def __init__(self, sim: Deployment, tail_beads: int, max_time_s: float,
+                 objective: ObjectiveParams | None = None, *, lock_piece_s: float = NOMINAL_MAX_TIME_S) -> None:
+        self.sim, self.tail_beads, self.max_time_s, self.objective = sim, tail_beads, max_time_s, objective
+        self.lock_piece_s = lock_piece_s
+        self.tail: Deployment | None = None
+        """The coarse line that flies the settled end (None until it takes over, and if it never does)."""
+        self.error: SimulationDivergedError | None = None
+        """The divergence that ended the flight, if one did."""
+        self.done = False
+        self._end_s = max_time_s - 0.5 * sim.dt  # the last whole step
+
+    def piece(self) -> tuple[Deployment, float, bool] | None:
+        """The next piece to fly, ``(deployment, duration_s, stop_at_lock)``; None once the flight is over."""
+        sim = self.sim
+        if self.done:
+            return None
+        if self.tail is not None:
+            return self.tail, max(self.max_time_s - self.tail.time_s, 0.0), False
+        if sim.impacted or sim.time_s >= self._end_s:
+            self.done = True
+            return None
+        if not sim.locked:
+            return sim, min(self.lock_piece_s, self.max_time_s - sim.time_s), True
+        if not settled(sim, self.objective):
+            return sim, min(CHECK_S, self.max_time_s - sim.time_s), False
+        self.tail = coarse_line(sim, self.tail_beads)
+        return self.piece()
+
+    def advanced(self, outcome: int | SimulationDivergedError) -> None:
+        """Take the outcome of the last piece (a kernel status, or the divergence it raised)."""
+        if isinstance(outcome, SimulationDivergedError):
+            self.error, self.done = outcome, True
+        elif self.tail is not None:
+            self.done = True
+
+    def fly(self) -> Deployment | None:
+        """Fly the rest here, piece by piece; :attr:`tail`. Raises :class:`SimulationDivergedError`."""
+        while (piece := self.piece()) is not None:
+            deployment, duration_s, stop_at_lock = piece
+            self.advanced(deployment.advance(duration_s, stop_at_lock=stop_at_lock))
+        return self.tail
+
+
+def fly_many(flights: Sequence[TailFlight]) -> None:
+    """Fly every flight to its end, a piece of each in every round, each round one call over the cores."""
+    while pieces := [(f, p) for f in flights if (p := f.piece()) is not None]:
+        outcomes = advance_many([p[0] for _, p in pieces], [p[1] for _, p in pieces],
+                                stop_at_lock=[p[2] for _, p in pieces])
+        for (flight, _), outcome in zip(pieces, outcomes, strict=True):
+            flight.advanced(outcome)
+
+
 def fly_tail(
     sim: Deployment, tail_beads: int, max_time_s: float, objective: ObjectiveParams | None = None
 ) -> Deployment | None:
@@ -94,14 +165,7 @@ def fly_tail(
     """
     if not sim.locked:
         raise ValueError("fly_tail needs a deployment whose reel has locked")
-    end_s = max_time_s - 0.5 * sim.dt  # the last whole step
-    while not sim.impacted and sim.time_s < end_s and not settled(sim, objective):
-        sim.advance(min(CHECK_S, max_time_s - sim.time_s))
-    if sim.impacted or sim.time_s >= end_s:
-        return None
-    tail = coarse_line(sim, tail_beads)
-    tail.advance(max(max_time_s - tail.time_s, 0.0))
-    return tail
+    return TailFlight(sim, tail_beads, max_time_s, objective).fly()
 
 
 def tail_result(sim: Deployment, tail: Deployment | None) -> DeploymentResult:
@@ -122,13 +186,66 @@ def tail_result(sim: Deployment, tail: Deployment | None) -> DeploymentResult:
     )
 
 
-@functools.lru_cache(maxsize=256)
-def nominal_impact_with_tail_ft(scenario: Scenario, tail_beads: int) -> tuple[float, float]:
-    """Impact point of the lead without a brake [ft], its settled rest flown on a coarse line (cached)."""
-    sim = Deployment(scenario, "none")
-    sim.advance(NOMINAL_MAX_TIME_S, stop_at_lock=True)
-    tail = fly_tail(sim, tail_beads, NOMINAL_MAX_TIME_S) if sim.locked and not sim.impacted else None
-    end = tail if tail is not None else sim
+_TAIL_NOMINAL: OrderedDict[tuple[Scenario, int], tuple[float, float]] = OrderedDict()
+_TAIL_FLYING: OrderedDict[tuple[Scenario, int], TailFlight] = OrderedDict()
+
+
+def nominal_tail_flight(scenario: Scenario, tail_beads: int) -> TailFlight | None:
+    """The no-brake flight of a scenario with a coarse tail, in progress (started if need be); None once cached.
+
+    A caller may fly any of its pieces (:class:`TailFlight`); :func:`nominal_impact_with_tail_ft`
+    finishes it, with the same impact point to the last bit however it was cut.
+    """
+    key = (scenario, tail_beads)
+    if key in _TAIL_NOMINAL:
+        return None
+    if key not in _TAIL_FLYING:
+        flight = TailFlight(Deployment(scenario, "none"), tail_beads, NOMINAL_MAX_TIME_S, lock_piece_s=NOMINAL_CHUNK_S)
+        _keep(_TAIL_FLYING, key, flight)
+    return _TAIL_FLYING[key]
+
+
+def _tail_landed(key: tuple[Scenario, int]) -> tuple[float, float]:
+    flight = _TAIL_FLYING.pop(key)
+    end = flight.tail if flight.tail is not None else flight.sim
     if not end.impacted:
         raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
-    return end.result().impact_point_ft
+    _keep(_TAIL_NOMINAL, key, end.result().impact_point_ft)
+    return _TAIL_NOMINAL[key]
+
+
+def nominal_impact_with_tail_ft(scenario: Scenario, tail_beads: int) -> tuple[float, float]:
+    """Impact point of the lead without a brake [ft], its settled rest flown on a coarse line (cached)."""
+    key = (scenario, tail_beads)
+    if key in _TAIL_NOMINAL:
+        _TAIL_NOMINAL.move_to_end(key)
+        return _TAIL_NOMINAL[key]
+    flight = nominal_tail_flight(scenario, tail_beads)
+    assert flight is not None
+    try:
+        flight.fly()
+    except SimulationDivergedError:
+        _TAIL_FLYING.pop(key)
+        raise
+    return _tail_landed(key)
+
+
+def nominal_impacts_with_tail_ft(keys: Sequence[tuple[Scenario, int]]) -> None:
+    """Finish the no-brake flights with a coarse tail of ``(scenario, tail_beads)`` not yet cached, together.
+
+    Afterwards :func:`nominal_impact_with_tail_ft` of each returns at once with the same value
+    to the last bit; a diverging flight is left uncached (its own call raises).
+    """
+    pending = [(key, f) for key in dict.fromkeys(keys) if (f := nominal_tail_flight(*key)) is not None]
+    fly_many([f for _, f in pending])
+    for key, flight in pending:
+        if flight.error is not None:
+            _TAIL_FLYING.pop(key)
+        else:
+            _tail_landed(key)
+
+
+def clear_tail_cache() -> None:
+    """Forget every cached no-brake impact point with a coarse tail, and the flights in progress."""
+    _TAIL_NOMINAL.clear()
+    _TAIL_FLYING.clear()

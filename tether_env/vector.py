@@ -31,10 +31,8 @@ from gymnasium.vector.utils import iterate
 
 from . import physics as dyn
 from .env import TetherReelEnv
-from .simulate import SimulationDivergedError, advance_many, nominal_flight, nominal_impacts_ft
-
-NOMINAL_CHUNK_S = 1.0
-"""Flight time of each scenario's no-brake flight [s] flown beside every batch step (see :func:`step_many`)."""
+from .simulate import NOMINAL_CHUNK_S, SimulationDivergedError, advance_many, nominal_flight, nominal_impacts_ft
+from .tail import fly_many, nominal_impacts_with_tail_ft, nominal_tail_flight
 
 
 def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tuple]:
@@ -43,9 +41,11 @@ def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tup
     As in the single env: the control interval up to the reel's lock, then, for the envs
     whose reel locked, the rest of the flight. The no-brake flight of each env's scenario
     (for the miss distance, :func:`~tether_env.simulate.nominal_impact_ft`) is flown
-    :data:`NOMINAL_CHUNK_S` at a time beside the control intervals, so that its cost is
-    spread over the episode's steps and the cores instead of falling on the last step;
-    any rest is flown when the episode ends. Returns each env's
+    :data:`~tether_env.simulate.NOMINAL_CHUNK_S` at a time beside the control intervals,
+    so that its cost is spread over the episode's steps and the cores instead of falling
+    on the last step; any rest is flown when the episode ends. With a coarse tail
+    (``tail_beads``) the rests of the flights and the no-brake flights are
+    :class:`~tether_env.tail.TailFlight` pieces, flown the same way. Returns each env's
     ``(observation, reward, terminated, truncated, info)``.
     """
     if len(envs) == 1:  # nothing to share the cores with: the single env's own step is the quickest
@@ -55,25 +55,31 @@ def step_many(envs: Sequence[TetherReelEnv], actions: Sequence[Any]) -> list[tup
     outcomes = advance_many(sims, durations, stop_at_lock=True)
     diverged = [isinstance(o, SimulationDivergedError) for o in outcomes]
     locked = [i for i, o in enumerate(outcomes) if not diverged[i] and o == dyn.STATUS_LOCKED]
-    for i in [i for i in locked if envs[i].tail_beads is not None]:  # a coarse tail: short, flown alone
-        try:
-            envs[i].fly_rest()
-        except SimulationDivergedError:
-            diverged[i] = True
+    with_tail = [i for i in locked if envs[i].tail_beads is not None]
     locked = [i for i in locked if envs[i].tail_beads is None]
-    # the rest of the flight of each env whose reel locked, and a piece of every no-brake flight, together
-    full = [env.scenario for env in envs if env.tail_beads is None]  # a coarse tail has its own no-brake run
+    rests = [envs[i].rest_with_tail() for i in with_tail]
+    # the rest of the flight of each env whose reel locked, a piece of every no-brake flight and the first
+    # piece of each rest with a coarse tail, together; then the rests' other pieces
+    full = [env.scenario for env in envs if env.tail_beads is None]
     nominal = [f for f in dict.fromkeys(nominal_flight(s) for s in full) if f is not None]
-    flights = [sims[i] for i in locked] + nominal
+    tailed = dict.fromkeys((env.scenario, env.tail_beads) for env in envs if env.tail_beads is not None)
+    no_brake = [f for s, beads in tailed if (f := nominal_tail_flight(s, beads)) is not None]
+    pieces = [(f, p) for f in rests + no_brake if (p := f.piece()) is not None]
+    flights = [sims[i] for i in locked] + nominal + [p[0] for _, p in pieces]
     durations = [envs[i].flight_time_left_s for i in locked] + [NOMINAL_CHUNK_S] * len(nominal)
-    for i, outcome in zip(locked, advance_many(flights, durations), strict=False):
+    durations += [p[1] for _, p in pieces]
+    stops = [False] * (len(locked) + len(nominal)) + [p[2] for _, p in pieces]
+    results = advance_many(flights, durations, stop_at_lock=stops)
+    for i, outcome in zip(locked, results, strict=False):
         diverged[i] = isinstance(outcome, SimulationDivergedError)
-    ended = [
-        env.scenario
-        for env, sim, d in zip(envs, sims, diverged, strict=True)
-        if not d and sim.impacted and env.tail_beads is None
-    ]
-    nominal_impacts_ft(ended)
+    for (flight, _), outcome in zip(pieces, results[len(locked) + len(nominal):], strict=True):
+        flight.advanced(outcome)
+    fly_many(rests)
+    for i, rest in zip(with_tail, rests, strict=True):
+        diverged[i] = rest.error is not None
+    ended = [i for i, (env, d) in enumerate(zip(envs, diverged, strict=True)) if not d and env.landed]
+    nominal_impacts_ft([envs[i].scenario for i in ended if envs[i].tail_beads is None])
+    nominal_impacts_with_tail_ft([(envs[i].scenario, beads) for i in ended if (beads := envs[i].tail_beads)])
     return [env.end_step(d) for env, d in zip(envs, diverged, strict=True)]
 
 
