@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -13,11 +14,10 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from tether_env.env import SCENARIO_SAMPLING_ARGUMENTS
 from tether_env.params import Scenario
 from tether_env.wrappers import ObjectiveReturn, PinnedScenarios
 
-from .evaluate import episode_J, evaluate, scenario_conditions, summarize
+from .evaluate import episode_J, evaluate, evaluation_kwargs, scenario_conditions, summarize
 from .scenarios import scenario_set
 
 LOGGED_METRICS = ("objective_J", "J_accel", "J_steady", "J_load", "J_miss", "max_tension_lbf",
@@ -43,7 +43,7 @@ class EpisodeObjectiveLogger(BaseCallback):
 def validation_scenarios(env_id: str, env_kwargs: dict[str, Any], count: int) -> list[Scenario]:
     """What an evaluation flies: the first ``count`` of the validation set, or a fixed-scenario env's own scenario."""
     spec = {**gym.spec(env_id).kwargs, **env_kwargs}
-    probe = gym.make(env_id, **{k: v for k, v in env_kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS})
+    probe = gym.make(env_id, **evaluation_kwargs(env_kwargs))
     base = probe.unwrapped
     probe.close()
     if spec.get("randomize", False):
@@ -73,7 +73,7 @@ class ValidationVecEnv(DummyVecEnv):
         sizes = [(n + i) // num_envs for i in range(num_envs)]
         starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
         blocks = [list(scenarios[s:s + k]) for s, k in zip(starts, sizes, strict=True)]
-        physics = {k: v for k, v in env_kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS}
+        physics = evaluation_kwargs(env_kwargs)
         self.pinned = [PinnedScenarios(gym.make(env_id, **physics), block) for block in blocks]
         self.scenarios = list(scenarios)
 
@@ -147,7 +147,7 @@ class ObjectiveRecord(BaseCallback):
             self.baselines = saved["baselines"]
 
     def _fly_baselines(self, scenarios: list[Scenario]) -> None:
-        kwargs = {k: v for k, v in self.env_kwargs.items() if k not in ("passive_law", "interface")}
+        kwargs = {k: v for k, v in evaluation_kwargs(self.env_kwargs).items() if k not in ("passive_law", "interface")}
         for spec in self.baseline_specs:
             out = evaluate(spec, scenarios, env_id=self.env_id, env_kwargs=kwargs)
             self.baselines[spec] = {"summary": out["summary"], "objective_J": [episode_J(e) for e in out["episodes"]]}
@@ -176,7 +176,9 @@ class ObjectiveRecord(BaseCallback):
                              "win_rate": wins, "summary": summary})
         record = {"scenarios": [scenario_conditions(s) for s in venv.scenarios], "baselines": self.baselines,
                   "evaluations": self.history}
-        (self.run_dir / "evaluations.json").write_text(json.dumps(record, indent=1) + "\n")
+        scratch = self.run_dir / "evaluations.json.part"  # an interrupt mid-write leaves the last record whole
+        scratch.write_text(json.dumps(record, indent=1) + "\n")
+        os.replace(scratch, self.run_dir / "evaluations.json")
         best = min(e["objective_J_mean"] for e in self.history)
         baseline_text = ", ".join(f"{s} {np.mean(b['objective_J']):.4g}" for s, b in self.baselines.items())
         print(f"eval at {self.num_timesteps} steps: mean J {mean_j:.4g} (best {best:.4g}); {baseline_text}",

@@ -184,6 +184,15 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
     return PolicySpec(None, law, None, {"passive_law": law, "interface": "brake_force"}, spec)
 
 
+TRAINING_ONLY = (*SCENARIO_SAMPLING_ARGUMENTS, "tail_beads")
+"""Env arguments an evaluation leaves out: it pins its scenarios and flies the full flight, never a coarse tail."""
+
+
+def evaluation_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """An env's arguments less :data:`TRAINING_ONLY`: those of its evaluation."""
+    return {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY}
+
+
 def evaluate(
     policy: str | Policy,
     scenarios: str | Sequence[Scenario] = "validation",
@@ -228,7 +237,7 @@ def evaluate(
         raise ValueError("scenarios: no scenario to fly")
     env_id = env_id or spec.env_id or "TetherReelRandom-v1"
     kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
-    kwargs = {k: v for k, v in kwargs.items() if k not in SCENARIO_SAMPLING_ARGUMENTS}
+    kwargs = evaluation_kwargs(kwargs)
     env = gym.make(env_id, **kwargs)
     if spec.policy is not None:
         pol = spec.policy

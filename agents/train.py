@@ -36,6 +36,7 @@ import contextlib
 import re
 import signal
 import sys
+import zipfile
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -116,13 +117,16 @@ def checkpoint_steps(checkpoint: Path) -> int:
 
 def keep_evaluations(callback: Any, record: Path, steps: int) -> None:
     """Give SB3's ``EvalCallback`` the evaluations of ``evaluations.npz`` up to ``steps``, and their best."""
-    if not record.is_file():
+    try:
+        with np.load(record) as saved:
+            kept = saved["timesteps"] <= steps
+            timesteps, results = saved["timesteps"][kept].tolist(), saved["results"][kept].tolist()
+            lengths = saved["ep_lengths"][kept].tolist()
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:  # none yet, or cut by a stop mid-write
+        print(f"--resume: the Zoo's evaluation record {record} is not kept ({error})", flush=True)
         return
-    with np.load(record) as saved:
-        kept = saved["timesteps"] <= steps
-        callback.evaluations_timesteps = saved["timesteps"][kept].tolist()
-        callback.evaluations_results = saved["results"][kept].tolist()
-        callback.evaluations_length = saved["ep_lengths"][kept].tolist()
+    callback.evaluations_timesteps, callback.evaluations_results, callback.evaluations_length = (
+        timesteps, results, lengths)
     if callback.evaluations_results:
         callback.best_mean_reward = float(np.max(np.mean(callback.evaluations_results, axis=1)))
 
