@@ -15,7 +15,9 @@ own package on the path:
   distribution-wide taper scaled by the action), the privileged observation, the same
   hyperparameters, with each number of sub-envs of ``--envs`` (batched,
   :class:`tether_env.sb3.TetherReelVecEnv`), the full flight, and then with the coarse
-  tail of ``--tail-beads`` beads (:mod:`tether_env.tail`; 0 leaves it out).
+  tail of ``--tail-beads`` beads (:mod:`tether_env.tail`; 0 leaves it out);
+- ``python train.py --algo ppo`` with no flag: its env (sensors only) with the
+  hyperparameter file's envs and env arguments, at each bead count.
 
 A rollout holds 1024 steps whatever the number of envs (``n_steps = 1024 / envs``, at least
 64), as in ``benchmarks/bench_train.py``. The figure is env steps per second of the whole
@@ -63,11 +65,15 @@ import json, sys, tempfile, time
 from agents.train import experiment
 env_id, overrides = sys.argv[1], json.loads(sys.argv[5])
 n_beads, n_envs, steps = (int(a) for a in sys.argv[2:5])
-n_steps = max(64, 1024 // n_envs)
-manager = experiment("ppo", env_id, log_folder=tempfile.mkdtemp(), hyperparams={"n_envs": n_envs, "n_steps": n_steps},
-                     env_kwargs={"n_beads": n_beads, **overrides})
+if n_envs > 0:  # these envs and env arguments, the file's other hyperparameters
+    env_kwargs = {"n_beads": n_beads, **overrides}
+    hyperparams = {"n_envs": n_envs, "n_steps": max(64, 1024 // n_envs), "env_kwargs": env_kwargs}
+else:  # the file's own envs and env arguments, at this bead count
+    params, _ = experiment("ppo", env_id, log_folder=tempfile.mkdtemp()).read_hyperparameters()
+    hyperparams = {"env_kwargs": {**params.get("env_kwargs", {}), "n_beads": n_beads}}
+manager = experiment("ppo", env_id, log_folder=tempfile.mkdtemp(), hyperparams=hyperparams)
 model, _ = manager.setup_experiment()
-model.learn(total_timesteps=n_steps * n_envs)
+model.learn(total_timesteps=model.n_steps * model.n_envs)
 t0 = time.perf_counter()
 model.learn(total_timesteps=steps, reset_num_timesteps=False)
 print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0)}))
@@ -78,6 +84,8 @@ BASELINE = ("TetherReelRandom-v0", {"action": "taper", "passive_law": "taper:dis
 """The baseline's env id and its env arguments changed from its defaults (no spring switch)."""
 OURS = ("TetherReelResidualRandom-v1", {"observation": "privileged"})
 """This checkout's env id with the baseline's configuration."""
+DEFAULT = ("TetherReelResidualRandom-v1", {})
+"""``python train.py --algo ppo`` with no flag: its env and the hyperparameter file's envs and arguments."""
 
 
 def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: int, steps: int) -> float:
@@ -120,10 +128,12 @@ def main() -> None:
             row = {"baseline_1_env": measure(baseline, *BASELINE, n_beads, 1, args.steps)}
             for n_envs in args.envs:
                 row[f"ours_{n_envs}_envs"] = measure(REPO, *OURS, n_beads, n_envs, args.steps)
+            row["train_py_default"] = measure(REPO, *DEFAULT, n_beads, 0, args.steps)
             for n_envs in args.envs if args.tail_beads else []:
                 tail = {**OURS[1], "tail_beads": args.tail_beads}
                 row[f"ours_{n_envs}_envs_tail"] = measure(REPO, OURS[0], tail, n_beads, n_envs, args.steps)
             row["best_ratio"] = max(v for k, v in row.items() if k.startswith("ours")) / row["baseline_1_env"]
+            row["default_ratio"] = row["train_py_default"] / row["baseline_1_env"]
             out["beads"][str(n_beads)] = row
             print(f"{n_beads} beads: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()), flush=True)
     if args.json is not None:

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 SMALL_ENV = ["--env", "TetherReelResidual-v1", "--env-kwargs", "n_beads:10"]  # over the YAML's env_kwargs
 SMALL_KWARGS = {"n_beads": 10}
 TINY = {
-    "ppo": ["n_steps:64", "batch_size:32", "n_epochs:2"],
+    "ppo": ["n_envs:1", "n_steps:64", "batch_size:32", "n_epochs:2"],
     "a2c": ["n_steps:16"],
     "ppo_lstm": ["n_steps:64", "batch_size:32", "n_epochs:2"],
     "sac": ["learning_starts:64", "buffer_size:2000", "batch_size:32"],
@@ -274,7 +274,7 @@ def test_an_optuna_study_from_two_processes_shares_one_journal(tmp_path):
 
     journal = tmp_path / "study.log"
     args = ["--algo", "ppo", "--optimize", "--n-trials", "2", "-n", "64", *SMALL_ENV, "--hyperparams",
-            "n_steps:64", "batch_size:32", "n_epochs:1", "--eval-episodes", "1", "--n-evaluations", "1",
+            "n_envs:1", "n_steps:64", "batch_size:32", "n_epochs:1", "--eval-episodes", "1", "--n-evaluations", "1",
             "--sampler", "random", "--pruner", "none", "--no-optim-plots", "--storage", str(journal),
             "--study-name", "shared"]
     procs = [subprocess.Popen([sys.executable, str(ROOT / "train.py"), *args, "-f", str(tmp_path / name),
@@ -335,3 +335,15 @@ def test_several_seeds_train_and_aggregate_in_one_command(tmp_path):
     assert sorted(tmp_path.glob("tiny/seed_*/ppo/*")) == runs
     with pytest.raises(SystemExit):
         main(["--seeds", "0", "0", "--out", str(tmp_path)])
+
+
+def test_evaluations_fly_the_full_flight_whatever_the_training_env_used(tmp_path):
+    from agents.callbacks import ValidationVecEnv, validation_scenarios
+    from agents.evaluate import evaluate
+
+    kwargs = {"n_beads": 10, "tail_beads": 4, "design_point_fraction": 0.5}
+    scenarios = validation_scenarios("TetherReelResidualRandom-v1", kwargs, 1)
+    venv = ValidationVecEnv("TetherReelResidualRandom-v1", kwargs, scenarios)
+    assert all(env.unwrapped.tail_beads is None for env in venv.pinned)
+    out = evaluate("taper:distribution", scenarios, env_id="TetherReelResidualRandom-v1", env_kwargs=kwargs)
+    assert out["env_kwargs"]["n_beads"] == 10 and not set(out["env_kwargs"]) & {"tail_beads", "design_point_fraction"}

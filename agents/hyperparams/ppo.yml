@@ -2,12 +2,13 @@
 TetherReelResidualRandom-v1: &residual
   n_timesteps: 300000
   policy: MlpPolicy
-  n_envs: 1                  # at 100 beads one env steps faster than two on 2 cores
+  n_envs: 16                 # one batch over the cores (docs/speed.md)
   normalize: "{'norm_obs': True, 'norm_reward': False}"  # observations only (norm_reward false)
   env_wrapper: tether_env.wrappers.LogObjectiveReward # -J spans ten orders of magnitude; log J is bounded
   env_kwargs:
     n_beads: 100             # the bead count of every evaluation
-  n_steps: 1024
+    tail_beads: 10           # training only: evaluations fly the full flight (docs/speed.md)
+  n_steps: 64                # 1024 steps a rollout, over the 16 envs
   batch_size: 128
   n_epochs: 10
   gamma: 0.999
