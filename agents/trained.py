@@ -70,22 +70,22 @@ def _sibling(path: Path, suffix: str, fallback: str, folder: Path | None = None)
 
 
 class TrainedPolicy:
-    """A trained model with SB3's ``predict``, normalising observations as in training."""
+    """A trained model with SB3's ``predict``, its observations normalised as in training.
 
-    def __init__(self, model: Any, obs_rms: Any = None, clip_obs: float = 10.0, epsilon: float = 1e-8,
-                 name: str = "trained") -> None:
+    ``normalization`` is the run's SB3 ``VecNormalize`` (loaded from its ``.pkl``, without an
+    env); its own ``normalize_obs`` scales each observation. None: observations as they are.
+    """
+
+    def __init__(self, model: Any, normalization: Any = None, name: str = "trained") -> None:
         self.model = model
-        self.obs_rms = obs_rms
-        self.clip_obs = clip_obs
-        self.epsilon = epsilon
+        self.normalization = normalization if getattr(normalization, "norm_obs", False) else None
         self.name = name
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         """The observation as the network saw it in training."""
-        if self.obs_rms is None:
+        if self.normalization is None:
             return observation
-        scaled = (observation - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
-        return np.clip(scaled, -self.clip_obs, self.clip_obs).astype(np.float32)
+        return np.asarray(self.normalization.normalize_obs(observation), dtype=np.float32)
 
     def predict(
         self,
@@ -130,11 +130,9 @@ def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, 
             errors.append(f"{algo}: {err}")
     if model is None:
         raise ValueError(f"could not load {path} with any of {names}: {'; '.join(errors)}")
-    obs_rms, clip_obs, epsilon = None, 10.0, 1e-8
+    normalization = None
     stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl", folder)
     if stats_path is not None:
         with stats_path.open("rb") as f:
-            stats = pickle.load(f)
-        if getattr(stats, "norm_obs", False):
-            obs_rms, clip_obs, epsilon = stats.obs_rms, stats.clip_obs, stats.epsilon
-    return TrainedPolicy(model, obs_rms, clip_obs, epsilon, name=str(path)), config
+            normalization = pickle.load(f)  # SB3's VecNormalize, pickled without its env
+    return TrainedPolicy(model, normalization, name=str(path)), config
