@@ -39,6 +39,7 @@ markdown_extensions:
 nav:
   - Home: index.md
   - The environment: env.md
+  - Training: training.md
   - Results: results.md
   - The fixed laws: baselines.md
   - The model: model.md
