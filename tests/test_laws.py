@@ -28,15 +28,6 @@ def test_none_and_constant():
     assert te.ConstantBrake(12.5).force_lbf(0.0, 0.0) == pytest.approx(12.5)
 
 
-def test_kernel_brake_matches_the_law():
-    length = 1000.0 * FOOT_M
-    for law in (te.LRM(), te.LLM(), te.ConstantBrake(3.0), te.NoBrake()):
-        b = law.coefficients(1000.0)
-        for s_ft, v_fps in [(0.0, 0.0), (400.0, 30.0), (800.0, 44.0), (999.0, 80.0)]:
-            kernel = dyn.brake_force(b, s_ft * FOOT_M, v_fps * FOOT_M, length)
-            assert kernel == pytest.approx(lbf_to_n(law.force_lbf(s_ft, v_fps)), rel=1e-12, abs=1e-12)
-
-
 def test_implicit_lrm_step_solves_the_backward_euler_equation():
     b = te.LRM().coefficients(1000.0)
     length = 1000.0 * FOOT_M
@@ -147,3 +138,37 @@ def test_taper_with_an_llm_spring_adds_the_spring_force():
         kernel = dyn.brake_force(hybrid.coefficients(1000.0), payout * FOOT_M, rate * FOOT_M, 1000.0 * FOOT_M)
         assert kernel == pytest.approx(lbf_to_n(expected), rel=1e-9)
     assert te.TaperedRateLimit().coefficients(1000.0)[1] == 0.0  # no spring by default
+
+
+def test_a_profile_brake_interpolates_its_knots():
+    from tether_env.laws import PROFILE_KNOTS, ProfileBrake
+
+    knots = np.linspace(0.0, 1000.0, PROFILE_KNOTS)
+    force = tuple(float(k) for k in range(PROFILE_KNOTS))  # 0, 1, ... lbf at the knots
+    rates = tuple(200.0 - 20.0 * k for k in range(PROFILE_KNOTS))
+    law = ProfileBrake(force_knots_lbf=force, rate_knots_fps=rates)
+    middle = 0.5 * (knots[2] + knots[3])
+    assert law.force_lbf(middle, 0.0) == pytest.approx(1.0 + 2.5, rel=1e-12)  # the + 1 and the line between
+    v = np.sqrt(0.5 * (rates[2] ** 2 + rates[3] ** 2))  # the square of the limit is linear between knots
+    assert law.force_lbf(middle, v + 2.0) == pytest.approx(1.0 + 2.5 + 1697.26 * 4.0, rel=1e-9)
+    assert law.force_lbf(1000.0, 0.0) == pytest.approx(1.0 + force[-1])
+    assert ProfileBrake(force_knots_lbf=force).force_lbf(middle, 1e4) == pytest.approx(3.5)  # no rate limit
+    for bad in ({"force_knots_lbf": (1.0,) * (PROFILE_KNOTS - 1)}, {"rate_knots_fps": (-1.0,) * PROFILE_KNOTS},
+                {"force_knots_lbf": (float("nan"),) * PROFILE_KNOTS}):
+        with pytest.raises(ValueError, match="ProfileBrake"):
+            ProfileBrake(**bad)
+
+
+def test_a_profile_flies_as_the_laws_it_can_express():
+    from tether_env.laws import PROFILE_KNOTS, ProfileBrake
+
+    scenario = te.Scenario(n_beads=10)
+    taper = te.TaperedRateLimit(r1=60.0, r2=1e4)  # no cap: the taper's square is linear in s
+    pairs = [
+        (taper, ProfileBrake.from_taper(taper)),
+        (te.ConstantBrake(12.5), ProfileBrake(force_knots_lbf=(11.5,) * PROFILE_KNOTS)),
+    ]
+    for law, profile in pairs:
+        a, b = te.simulate(law, scenario).metrics, te.simulate(profile, scenario).metrics
+        for key in ("max_tension_lbf", "max_follower_accel_g", "t_steady_s", "objective_J"):
+            assert b[key] == pytest.approx(a[key], rel=1e-6, abs=1e-9), (type(law).__name__, key)

@@ -2,12 +2,16 @@
 
 Every law is a case of one brake characteristic that the compiled kernel evaluates::
 
-    F_r(s, s_dot) = F_const + F_command
+    F_r(s, s_dot) = F_const + F_command + F_profile(s)
                     + G_len * max(0, s - s_start)                   # LLM, Eq. 14
                     + G_rate * max(0, s_dot - v_ref(s))**2           # LRM, Eq. 13
-    v_ref(s) = min(v_cap, sqrt(2 a_ref (L - s) + v_end**2))
+    v_ref(s) = min(v_cap, sqrt(2 a_ref (L - s) + v_end**2), sqrt(V2_profile(s)))
 
-with ``s`` the line paid out and ``s_dot`` its rate. The brake is friction: the kernel
+with ``s`` the line paid out and ``s_dot`` its rate. ``F_profile`` and ``V2_profile`` (a
+force and a squared rate limit) are piecewise linear between :data:`PROFILE_KNOTS` knots
+evenly spaced from ``s = 0`` to the full length ``L``; zero and infinite for every law but
+:class:`ProfileBrake`. A squared rate limit linear in ``s`` is a constant deceleration, so
+the taper's ``v_ref`` is exact between knots. The brake is friction: the kernel
 applies at most ``F_r`` against pay-out and never rewinds the reel (a stopped reel stays
 stopped while the line tension is below ``F_r``). ``F_r`` never decreases with ``s_dot``,
 which lets the kernel solve the reel speed implicitly within each step.
@@ -36,7 +40,11 @@ B_RATE_CAP = 4  #: rate threshold v_cap [m/s]
 B_RATE_DECEL = 5  #: taper deceleration a_ref [m/s^2] (inf: no taper)
 B_RATE_END = 6  #: taper final rate v_end [m/s]
 B_COMMAND = 7  #: commanded force, set by a brake interface between kernel calls [N]
-N_BRAKE = 8
+PROFILE_KNOTS = 9
+"""Knots of a brake profile, evenly spaced over the line from no pay-out to full length."""
+B_FORCE_PROFILE = 8  #: first of the profile's forces at the knots [N]
+B_RATE2_PROFILE = B_FORCE_PROFILE + PROFILE_KNOTS  #: first of its squared rate limits at the knots [(m/s)^2]; inf: none
+N_BRAKE = B_RATE2_PROFILE + PROFILE_KNOTS
 
 BASE_FORCE_LBF = 1.0
 """The paper's ``+ 1`` of Eqs. 13-14 [lbf]; applied below the thresholds too, so the laws are continuous."""
@@ -47,6 +55,7 @@ def zero_coefficients() -> np.ndarray:
     b = np.zeros(N_BRAKE)
     b[B_RATE_DECEL] = np.inf
     b[B_RATE_CAP] = np.inf
+    b[B_RATE2_PROFILE : B_RATE2_PROFILE + PROFILE_KNOTS] = np.inf
     return b
 
 
@@ -61,14 +70,10 @@ class ReelLaw:
 
     def force_lbf(self, payout_ft: float, payout_rate_fps: float, tether_length_ft: float = 1000.0) -> float:
         """Resistance force F_r [lbf] at pay-out ``s`` [ft] and rate ``s_dot`` [ft/s]."""
-        b = self.coefficients(tether_length_ft)
-        s = payout_ft * FOOT_M
-        v = payout_rate_fps * FOOT_M
-        length = tether_length_ft * FOOT_M
-        f = b[B_CONST] + b[B_COMMAND] + b[B_LEN_GAIN] * max(0.0, s - b[B_LEN_START])
-        if b[B_RATE_GAIN] > 0.0:
-            v_ref = min(b[B_RATE_CAP], math.sqrt(2.0 * b[B_RATE_DECEL] * max(length - s, 0.0) + b[B_RATE_END] ** 2))
-            f += b[B_RATE_GAIN] * max(0.0, v - v_ref) ** 2
+        from .physics.reel import brake_force  # the kernel's own characteristic
+
+        f = brake_force(self.coefficients(tether_length_ft), payout_ft * FOOT_M, payout_rate_fps * FOOT_M,
+                        tether_length_ft * FOOT_M)
         return float(f / lbf_to_n(1.0))
 
     @property
@@ -234,12 +239,60 @@ class ConstantBrake(ReelLaw):
         return b
 
 
+@dataclass(frozen=True)
+class ProfileBrake(ReelLaw):
+    """A free-form passive brake: a force and a rate limit, each a profile over the line paid out.
+
+    ``F_r = 1 + F(s) [+ G (s_dot - v(s))^2 above the limit]`` [lbf], with ``F`` piecewise
+    linear between its values at the :data:`PROFILE_KNOTS` knots (evenly spaced from no
+    pay-out to full length) and the rate limit ``v`` held by the LRM's clutch, its square
+    piecewise linear between its knots, so a constant deceleration between two knots is
+    exact. The search space of the per-scenario oracle (:mod:`agents.oracle`); not one of
+    the paper's laws.
+    """
+
+    force_knots_lbf: tuple[float, ...] = (0.0,) * PROFILE_KNOTS
+    """Brake force at each knot [lbf], beside the paper's ``+ 1``."""
+    rate_knots_fps: tuple[float, ...] | None = None
+    """Pay-out rate limit at each knot [ft/s]; None: no rate limit (no clutch)."""
+    clutch_gain: float = 1697.26
+    """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
+    name: ClassVar[str] = "profile"
+
+    def __post_init__(self) -> None:
+        for field, knots in (("force_knots_lbf", self.force_knots_lbf), ("rate_knots_fps", self.rate_knots_fps)):
+            if knots is None and field == "rate_knots_fps":
+                continue
+            values = np.asarray(knots, dtype=float)
+            if values.shape != (PROFILE_KNOTS,) or not np.all(np.isfinite(values)) or np.any(values < 0.0):
+                raise ValueError(f"ProfileBrake.{field} must be {PROFILE_KNOTS} finite numbers >= 0, got {knots!r}")
+            object.__setattr__(self, field, tuple(float(v) for v in values))
+        check_range("ProfileBrake.clutch_gain", self.clutch_gain, 0.0, 1e9, low_open=True)
+
+    def coefficients(self, tether_length_ft: float) -> np.ndarray:  # noqa: D102
+        b = zero_coefficients()
+        b[B_CONST] = lbf_to_n(BASE_FORCE_LBF)
+        b[B_FORCE_PROFILE : B_FORCE_PROFILE + PROFILE_KNOTS] = [lbf_to_n(f) for f in self.force_knots_lbf]
+        if self.rate_knots_fps is not None:
+            b[B_RATE_GAIN] = lbf_per_fps2_to_si(self.clutch_gain)
+            b[B_RATE2_PROFILE : B_RATE2_PROFILE + PROFILE_KNOTS] = [(v * FOOT_M) ** 2 for v in self.rate_knots_fps]
+        return b
+
+    @classmethod
+    def from_taper(cls, taper: TaperedRateLimit, tether_length_ft: float = 1000.0) -> ProfileBrake:
+        """The profile nearest a taper: its rate limit at the knots (exact where the cap does not act)."""
+        knots = np.linspace(0.0, tether_length_ft, PROFILE_KNOTS)
+        return cls(rate_knots_fps=tuple(taper.rate_limit_fps(s, tether_length_ft) for s in knots),
+                   clutch_gain=taper.clutch_gain)
+
+
 LAWS: dict[str, type[ReelLaw]] = {
     "none": NoBrake,
     "lrm": LRM,
     "llm": LLM,
     "taper": TaperedRateLimit,
     "constant": ConstantBrake,
+    "profile": ProfileBrake,
 }
 
 

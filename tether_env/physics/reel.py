@@ -14,19 +14,33 @@ import numpy as np
 from ..laws import (
     B_COMMAND,
     B_CONST,
+    B_FORCE_PROFILE,
     B_LEN_GAIN,
     B_LEN_START,
+    B_RATE2_PROFILE,
     B_RATE_CAP,
     B_RATE_DECEL,
     B_RATE_END,
     B_RATE_GAIN,
+    PROFILE_KNOTS,
 )
+
+
+@numba.njit(cache=True, inline="always")
+def _profile(b: np.ndarray, first: int, s: float, line_length: float) -> float:
+    """A profile's value at pay-out ``s``: linear between its knots, evenly spaced over ``[0, L]``."""
+    x = min(max(s / line_length, 0.0), 1.0) * (PROFILE_KNOTS - 1)
+    k = min(int(x), PROFILE_KNOTS - 2)
+    lo, hi = b[first + k], b[first + k + 1]
+    if lo == hi:  # a flat piece, and every knot of an unused profile (0 or inf): exact
+        return lo
+    return lo + (x - k) * (hi - lo)
 
 
 @numba.njit(cache=True)
 def brake_force(b: np.ndarray, s: float, rate: float, line_length: float) -> float:
     """Brake characteristic F_r(s, s_dot) [N] (see :mod:`tether_env.laws`)."""
-    f = b[B_CONST] + b[B_COMMAND]
+    f = b[B_CONST] + b[B_COMMAND] + _profile(b, B_FORCE_PROFILE, s, line_length)
     if b[B_LEN_GAIN] > 0.0 and s > b[B_LEN_START]:
         f += b[B_LEN_GAIN] * (s - b[B_LEN_START])
     if b[B_RATE_GAIN] > 0.0:
@@ -42,6 +56,9 @@ def _rate_reference(b: np.ndarray, s: float, line_length: float) -> float:
     if b[B_RATE_DECEL] < 1e300:
         taper = math.sqrt(2.0 * b[B_RATE_DECEL] * max(line_length - s, 0.0) + b[B_RATE_END] ** 2)
         v_ref = min(v_ref, taper)
+    v2 = _profile(b, B_RATE2_PROFILE, s, line_length)
+    if v2 < 1e300:
+        v_ref = min(v_ref, math.sqrt(max(v2, 0.0)))
     return v_ref
 
 
@@ -60,7 +77,7 @@ def solve_reel_rate(
         The pay-out rate after the step [m/s] and the friction force applied [N].
     """
     inertia_rate = reel_mass / dt  # m_eff / dt [kg/s]
-    fixed = b[B_CONST] + b[B_COMMAND]
+    fixed = b[B_CONST] + b[B_COMMAND] + _profile(b, B_FORCE_PROFILE, s, line_length)
     if b[B_LEN_GAIN] > 0.0 and s > b[B_LEN_START]:
         fixed += b[B_LEN_GAIN] * (s - b[B_LEN_START])
     drive = tension - fixed
