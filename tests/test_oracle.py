@@ -1,0 +1,37 @@
+"""The per-scenario oracle: fixed laws redesigned and a profile brake searched by CMA-ES, on a tiny budget."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cma")
+
+import tether_env as te
+from agents.oracle import from_profile, main, to_profile
+from tether_env.laws import PROFILE_KNOTS, ProfileBrake
+
+
+def test_the_box_scaling_goes_both_ways():
+    x = np.linspace(0.0, 1.0, 2 * PROFILE_KNOTS)
+    np.testing.assert_allclose(from_profile(to_profile(x)), x, atol=1e-12)
+    assert isinstance(to_profile(x + 5.0), ProfileBrake)  # clipped into the box
+
+
+@pytest.mark.slow
+def test_the_oracle_is_the_best_of_what_it_found_and_its_profile_flies_again(tmp_path):
+    assert main(["--scenarios", "validation", "--first", "2", "--evals", "10", "--design-evals", "5",
+                 "--n-beads", "10", "--jobs", "2", "--out", str(tmp_path)]) == 0
+    record = json.loads((tmp_path / "oracle.json").read_text())
+    assert len(record["scenarios"]) == 2 and (tmp_path / "oracle.md").is_file()
+    for row in record["scenarios"]:
+        found = [row["laws"][k]["objective_J"] for k in ("llm", "lrm", "taper")] + [row["profile"]["objective_J"]]
+        assert row["oracle_J"] == min(found)
+        assert 10 <= row["profile"]["evaluations"] <= 10 + 20  # the budget, in whole CMA-ES generations
+    from agents.scenarios import scenario_set
+
+    first = scenario_set("validation", first=1, n_beads=10)[0]
+    profile = record["scenarios"][0]["profile"]
+    law = ProfileBrake(force_knots_lbf=tuple(profile["force_knots_lbf"]),
+                       rate_knots_fps=tuple(profile["rate_knots_fps"]))
+    assert te.simulate(law, first).metrics["objective_J"] == pytest.approx(profile["objective_J"], rel=1e-12)
