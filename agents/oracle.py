@@ -52,6 +52,10 @@ FORCE_MAX_LBF = 3000.0
 """Upper bound of the profile's brake force at a knot [lbf]."""
 RATE_MAX_FPS = 800.0
 """Upper bound of the profile's rate limit at a knot [ft/s] (above any drop speed's pay-out)."""
+SEARCH_STEP = 0.05
+"""CMA-ES's initial step in the box-scaled rate limits (40 ft/s)."""
+FORCE_STEP = 0.01
+"""Its initial step in the box-scaled forces (30 lbf): J is sharper in the force."""
 OUT_DIR = Path("docs/oracle")
 
 
@@ -82,9 +86,10 @@ def search_profile(scenario: Scenario, start: ProfileBrake, evals: int, seed: in
     import cma
 
     options = {"bounds": [0.0, 1.0], "maxfevals": evals, "seed": seed + 1, "verbose": -9, "tolfun": 1e-9,
-               "tolx": 1e-6}
-    strategy = cma.CMAEvolutionStrategy(from_profile(start), 0.1, options)
-    best_j, best_x, count = math.inf, from_profile(start), 0
+               "tolx": 1e-6, "CMA_stds": [FORCE_STEP / SEARCH_STEP] * PROFILE_KNOTS + [1.0] * PROFILE_KNOTS}
+    x0 = from_profile(start)
+    strategy = cma.CMAEvolutionStrategy(x0, SEARCH_STEP, options)
+    best_j, best_x, count = profile_J(to_profile(x0), scenario), x0, 1  # the start is a candidate too
     while not strategy.stop() and count < evals:
         xs = strategy.ask()
         js = [profile_J(to_profile(np.asarray(x)), scenario) for x in xs]
