@@ -17,6 +17,7 @@ hooks:
 exclude_docs: |
   hooks.py
   robustness/summary.md
+  oracle_smoke/oracle.md
   convergence/convergence_*.md
 
 validation:
@@ -41,6 +42,7 @@ nav:
   - The environment: env.md
   - Training: training.md
   - Results: results.md
+  - The oracle: oracle.md
   - The fixed laws: baselines.md
   - The model: model.md
   - Parameters: parameters.md
