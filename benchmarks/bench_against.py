@@ -20,7 +20,7 @@ own package on the path:
   hyperparameter file's envs and env arguments, at each bead count.
 
 A rollout holds 1024 steps whatever the number of envs (``n_steps = 1024 / envs``, at least
-64), as in ``benchmarks/bench_train.py``. The figure is env steps per second of the whole
+64). The figure is env steps per second of the whole
 ``learn`` call, after a warm-up rollout that compiles or loads the compiled code.
 """
 
