@@ -7,7 +7,8 @@ Every flag this command does not know goes to ``python train.py`` (``--algo ppo 
 --hyperparams ...``). Seed ``S`` trains with ``--seed S -f DIR/NAME/seed_S`` (its run
 folder ``DIR/NAME/seed_S/<algo>/<env>_1``), the seeds spread over a local pool of ``--jobs``
 processes or a Ray cluster (:mod:`agents.pool`; on a cluster the run folders are written
-on the nodes, so ``DIR`` should be a shared file system). A seed whose run folder exists
+on the nodes, so ``DIR`` should be a shared file system). Locally each run gets an equal
+share of the cores' threads (the physics' and torch's). A seed whose run folder exists
 is not trained again, so a stopped study picks up where it was.
 
 Then the runs are aggregated (``--aggregate-only`` does only that): each seed's kept
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 from collections.abc import Sequence
@@ -40,12 +42,21 @@ BOOTSTRAP_REPS = 2000
 """Bootstrap resamples of the intervals."""
 
 
-def train_seed(train_flags: Sequence[str], seed: int, folder: str) -> str:
-    """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) unless its run exists; its run folder."""
+def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int = 0) -> str:
+    """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) unless its run exists; its run folder.
+
+    ``threads`` > 0 caps the compiled physics' and torch's threads of the run, so that seeds
+    trained side by side do not oversubscribe the cores.
+    """
     runs = sorted(Path(folder).glob("*/*/evaluations.json"))
     if not runs:
         cmd = [sys.executable, str(ROOT / "train.py"), *train_flags, "--seed", str(seed), "-f", folder]
-        out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
+        env = dict(os.environ)
+        if threads > 0:
+            env["NUMBA_NUM_THREADS"] = str(threads)
+            if "--num-threads" not in train_flags:
+                cmd += ["--num-threads", str(threads)]
+        out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
         (Path(folder) / "train.log").write_text(out.stdout + out.stderr)
         if out.returncode != 0:
             raise RuntimeError(f"seed {seed} failed ({out.returncode}); see {folder}/train.log:\n{out.stderr[-2000:]}")
@@ -141,7 +152,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                              f"{[s for s, r in zip(args.seeds, runs, strict=True) if r is None]}")
         paths = [r for r in runs if r is not None]
     else:
-        tasks = [(train_flags, s, f) for s, f in zip(args.seeds, folders, strict=True)]
+        threads = max(1, (os.cpu_count() or 1) // min(args.jobs, len(args.seeds))) if args.ray is None else 0
+        tasks = [(train_flags, s, f, threads) for s, f in zip(args.seeds, folders, strict=True)]
         paths = [Path(p) for p in run_tasks(train_seed, tasks, jobs=args.jobs, address=args.ray)]
     summary = aggregate(paths, args.seeds)
     summary["command"] = " ".join(["python -m agents.seeds", *(argv if argv is not None else sys.argv[1:])])
