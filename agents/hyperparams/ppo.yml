@@ -2,13 +2,12 @@
 TetherReelResidualRandom-v1: &residual
   n_timesteps: 300000
   policy: MlpPolicy
-  n_envs: 16                 # one batch over the cores (docs/speed.md)
+  n_envs: 1                  # 16 batched envs with a tail train faster but learned worse (docs/training.md)
   normalize: "{'norm_obs': True, 'norm_reward': False}"  # observations only (norm_reward false)
   env_wrapper: tether_env.wrappers.LogObjectiveReward # -J spans ten orders of magnitude; log J is bounded
   env_kwargs:
     n_beads: 100             # the bead count of every evaluation
-    tail_beads: 10           # training only: evaluations fly the full flight (docs/speed.md)
-  n_steps: 64                # 1024 steps a rollout, over the 16 envs
+  n_steps: 1024
   batch_size: 128
   n_epochs: 10
   gamma: 0.999
