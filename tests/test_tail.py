@@ -84,3 +84,18 @@ def test_a_no_brake_flight_with_a_tail_cut_into_pieces_lands_on_the_same_bits():
     nominal_impacts_with_tail_ft([(s, 6) for s in scenarios[:2]])  # two finished together, the last alone
     assert [nominal_impact_with_tail_ft(s, 6) for s in scenarios] == serial
     assert nominal_tail_flight(scenarios[0], 6) is None  # cached
+
+
+def test_a_no_brake_flight_that_diverged_in_a_batch_piece_raises_when_finished():
+    from tether_env import Scenario
+    from tether_env.simulate import SimulationDivergedError
+    from tether_env.tail import nominal_impact_with_tail_ft, nominal_tail_flight
+
+    scenario = Scenario(n_beads=12)
+    clear_tail_cache()
+    flight = nominal_tail_flight(scenario, 4)
+    flight.advanced(SimulationDivergedError("a piece flown beside a batch step diverged"))
+    with pytest.raises(SimulationDivergedError):
+        nominal_impact_with_tail_ft(scenario, 4)
+    assert nominal_tail_flight(scenario, 4) is not flight  # dropped: the next call starts afresh
+    clear_tail_cache()

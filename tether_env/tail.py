@@ -139,10 +139,15 @@ class TailFlight:
             self.done = True
 
     def fly(self) -> Deployment | None:
-        """Fly the rest here, piece by piece; :attr:`tail`. Raises :class:`SimulationDivergedError`."""
+        """Fly the rest here, piece by piece; :attr:`tail`.
+
+        Raises :class:`SimulationDivergedError`, also one that ended a piece flown elsewhere.
+        """
         while (piece := self.piece()) is not None:
             deployment, duration_s, stop_at_lock = piece
             self.advanced(deployment.advance(duration_s, stop_at_lock=stop_at_lock))
+        if self.error is not None:
+            raise self.error
         return self.tail
 
 
