@@ -20,7 +20,10 @@ The oracle is the better of (a) and (b) on each scenario: the best brake the sea
 not a proof of optimality, so a learned brake may beat it. ``OUT/oracle.json`` holds, per
 scenario, its conditions, each law's redesigned J and parameters, the profile's J, knots
 and evaluations, and the oracle's J; ``OUT/oracle.md`` a summary. The scenarios are tasks of
-:func:`agents.pool.run_tasks` (a local pool, or a Ray cluster with ``--ray``).
+:func:`agents.pool.run_tasks` (a local pool, or a Ray cluster with ``--ray``). Each finished
+scenario is appended to ``OUT/oracle.partial.jsonl`` at once, so a run that is cut off
+resumes where it stopped when started again with the same settings; the file is removed
+when every scenario is done.
 """
 
 from __future__ import annotations
@@ -150,6 +153,25 @@ def summary_markdown(record: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def finished_rows(partial: Path, settings: dict[str, Any]) -> dict[int, dict[str, Any]]:
+    """The scenarios a cut-off run with these settings finished, by index (none if no file).
+
+    Raises ``ValueError`` if the file holds a run with other settings.
+    """
+    rows: dict[int, dict[str, Any]] = {}
+    if not partial.exists():
+        return rows
+    for line in partial.read_text().splitlines():
+        if not line.strip():
+            continue
+        entry = json.loads(line)
+        if entry["settings"] != settings:
+            raise ValueError(f"{partial} holds a cut-off run with settings {entry['settings']}, not {settings}: "
+                             "delete it or choose another --out")
+        rows[int(entry["index"])] = entry["row"]
+    return rows
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line (see the module docstring)."""
     parser = argparse.ArgumentParser(prog="python -m agents.oracle", description=__doc__.splitlines()[0])
@@ -168,14 +190,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise ValueError(f"--evals must be >= 0 and --design-evals >= 1, got {args.evals}, {args.design_evals}")
     cases = scenario_set(args.scenarios, first=args.first, n_beads=args.n_beads)
     t0 = time.perf_counter()
-    tasks = [(s, args.evals, args.design_evals, args.seed + i) for i, s in enumerate(cases)]
-    rows = run_tasks(oracle_scenario, tasks, jobs=args.jobs, address=args.ray)
-    record = {"command": " ".join(["python -m agents.oracle", *(argv if argv is not None else sys.argv[1:])]),
-              "scenarios_spec": args.scenarios, "n_beads": args.n_beads, "evals": args.evals,
-              "design_evals": args.design_evals, "wall_time_s": round(time.perf_counter() - t0, 1),
-              "scenarios": rows}
+    settings = {"scenarios_spec": args.scenarios, "n_beads": args.n_beads, "evals": args.evals,
+                "design_evals": args.design_evals, "seed": args.seed}
     args.out.mkdir(parents=True, exist_ok=True)
+    partial = args.out / "oracle.partial.jsonl"
+    rows = finished_rows(partial, settings)
+    todo = [i for i in range(len(cases)) if i not in rows]
+    tasks = [(cases[i], args.evals, args.design_evals, args.seed + i) for i in todo]
+
+    def keep(k: int, row: dict[str, Any]) -> None:
+        rows[todo[k]] = row
+        with partial.open("a") as f:
+            f.write(json.dumps({"index": todo[k], "settings": settings, "row": row}) + "\n")
+
+    run_tasks(oracle_scenario, tasks, jobs=args.jobs, address=args.ray, on_result=keep)
+    record = {"command": " ".join(["python -m agents.oracle", *(argv if argv is not None else sys.argv[1:])]),
+              **settings, "wall_time_s": round(time.perf_counter() - t0, 1),
+              "resumed_scenarios": len(cases) - len(todo), "scenarios": [rows[i] for i in range(len(cases))]}
     (args.out / "oracle.json").write_text(json.dumps(record, indent=1) + "\n")
+    partial.unlink(missing_ok=True)
     (args.out / "oracle.md").write_text(summary_markdown(record))
     print(summary_markdown(record), end="")
     return 0

@@ -35,3 +35,31 @@ def test_the_oracle_is_the_best_of_what_it_found_and_its_profile_flies_again(tmp
     law = ProfileBrake(force_knots_lbf=tuple(profile["force_knots_lbf"]),
                        rate_knots_fps=tuple(profile["rate_knots_fps"]))
     assert te.simulate(law, first).metrics["objective_J"] == pytest.approx(profile["objective_J"], rel=1e-12)
+
+
+def test_a_cut_off_run_resumes_with_the_scenarios_it_finished(tmp_path, monkeypatch):
+    import agents.oracle as oracle
+
+    flown: list[int] = []
+
+    def fake(scenario, evals, design_evals, seed):
+        flown.append(seed)
+        if seed == 2 and len(flown) == 3:
+            raise KeyboardInterrupt  # the run is cut off on its third scenario
+        laws = {k: {"objective_J": 1.0} for k in ("llm", "lrm", "taper")}
+        return {"oracle_J": float(seed), "seed": seed, "laws": laws, "profile": None, "oracle": "llm", "evaluations": 0}
+
+    monkeypatch.setattr(oracle, "oracle_scenario", fake)
+    argv = ["--scenarios", "validation", "--first", "4", "--n-beads", "10", "--jobs", "1", "--out", str(tmp_path)]
+    with pytest.raises(KeyboardInterrupt):
+        main(argv)
+    assert not (tmp_path / "oracle.json").exists()
+    assert len((tmp_path / "oracle.partial.jsonl").read_text().splitlines()) == 2
+    assert main(argv) == 0
+    assert flown == [0, 1, 2, 2, 3]  # the two finished scenarios are not flown again
+    record = json.loads((tmp_path / "oracle.json").read_text())
+    assert [row["seed"] for row in record["scenarios"]] == [0, 1, 2, 3] and record["resumed_scenarios"] == 2
+    assert not (tmp_path / "oracle.partial.jsonl").exists()
+    (tmp_path / "oracle.partial.jsonl").write_text(json.dumps({"index": 0, "settings": {"evals": 1}, "row": {}}) + "\n")
+    with pytest.raises(ValueError, match="other --out"):
+        main(argv)

@@ -19,3 +19,11 @@ def test_bad_jobs_are_refused():
             check_jobs(jobs)
     with pytest.raises(ValueError, match="jobs"):
         run_tasks(operator.add, [(1, 2)], jobs=0)
+
+
+def test_each_result_is_reported_as_its_task_ends():
+    tasks = [(i, 1) for i in range(5)]
+    for jobs in (1, 2):
+        seen: dict[int, int] = {}
+        results = run_tasks(operator.add, tasks, jobs=jobs, on_result=seen.__setitem__)
+        assert seen == dict(enumerate(results)) and results == [i + 1 for i in range(5)]
