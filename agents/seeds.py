@@ -29,7 +29,8 @@ import json
 import os
 import subprocess
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -76,15 +77,30 @@ def kept_evaluation(run: Path) -> dict[str, Any]:
             "baselines": {k: v["objective_J"] for k, v in record["baselines"].items()}}
 
 
+def bootstrap_intervals(scores: dict[str, np.ndarray], function: Callable[[np.ndarray], np.ndarray],
+                        seed: int = 0) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """``rliable``'s point estimates and 95 % stratified-bootstrap intervals of ``function``, seeded.
+
+    ``scores`` maps a name to a runs-by-tasks matrix. rliable seeds its resampling with a
+    ``RandomState``, which its bootstrap library (``arch``) warns it will drop; the warning
+    is silenced here, where the seeding is deliberate.
+    """
+    from rliable import library
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
+        return library.get_interval_estimates(scores, function, reps=BOOTSTRAP_REPS,
+                                              random_state=np.random.RandomState(seed))
+
+
 def interval_estimates(scores: np.ndarray, seed: int = 0) -> dict[str, dict[str, float]]:
     """Mean and IQM of a runs-by-tasks score matrix with 95 % stratified-bootstrap intervals (``rliable``)."""
-    from rliable import library, metrics
+    from rliable import metrics
 
     def aggregates(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])
 
-    point, intervals = library.get_interval_estimates({"J": scores}, aggregates, reps=BOOTSTRAP_REPS,
-                                                      random_state=np.random.RandomState(seed))
+    point, intervals = bootstrap_intervals({"J": scores}, aggregates, seed)
     return {name: {"value": float(point["J"][i]), "low": float(intervals["J"][0, i]),
                    "high": float(intervals["J"][1, i])} for i, name in enumerate(("mean", "iqm"))}
 

@@ -1,0 +1,64 @@
+"""The report: its figures from a score matrix, its checks of the oracle's file, and one tiny run end to end."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rliable")
+
+import agents.report as report
+from agents.scenarios import scenario_set
+
+
+def test_figures_of_a_score_matrix():
+    scores = np.array([[1.0, 2.0, 4.0], [3.0, 2.0, 1.0]])  # two seeds, three scenarios
+    laws = {"a": np.array([2.0, 2.0, 2.0]), "b": np.array([0.5, 3.0, 5.0])}
+    oracle = np.array([1.0, 4.0])  # covers the first two scenarios
+    conditions = {"drop_speed_fps": np.array([400.0, 500.0, 600.0])}
+    out = report.policy_figures(scores, {"J_load": scores}, laws, oracle, conditions, ["s0", "s1"])
+    assert out["objective_J"]["mean"]["value"] == pytest.approx(13 / 6)
+    assert out["per_seed_J_mean"] == pytest.approx([7 / 3, 2.0]) and out["worst_seed_J_mean"] == pytest.approx(7 / 3)
+    assert out["win_rate"] == {"a": pytest.approx(2 / 6), "b": pytest.approx(4 / 6)}
+    assert out["win_rate_best_fixed"] == pytest.approx(1 / 6)  # best fixed: 0.5, 2, 2
+    ratio = np.array([1.0, 0.5, 3.0, 0.5])
+    assert out["regret"]["ratio"]["mean"] == pytest.approx(ratio.mean())
+    assert out["regret"]["ratio"]["worst"] == pytest.approx(3.0)
+    assert out["regret"]["beats_oracle"] == pytest.approx(2 / 4)
+    assert out["regret"]["J_mean_on_oracle_scenarios"] == pytest.approx(2.0)
+
+
+def test_an_oracle_made_on_other_scenarios_is_refused():
+    scenarios = [{"drop_speed_fps": 500.0, "mass_ratio": 0.01, "drag_ratio": 2.0, "tether_stiffness_lbf": 62_500.0}]
+    oracle = {"scenarios": [{"scenario": {**scenarios[0], "drop_speed_fps": 501.0}, "oracle_J": 0.1}]}
+    with pytest.raises(ValueError, match="another set"):
+        report.oracle_J(oracle, scenarios)
+    with pytest.raises(ValueError, match="covers 2"):
+        report.oracle_J({"scenarios": oracle["scenarios"] * 2}, scenarios)
+
+
+def test_a_tiny_report_end_to_end_and_its_flights_are_kept(tmp_path, monkeypatch):
+    cases = scenario_set("validation", first=2, n_beads=10)
+    oracle = {"command": "made here", "scenarios": [
+        {"scenario": {c: getattr(s, c) for c in report.CONDITIONS}, "oracle_J": 0.1} for s in cases]}
+    (tmp_path / "oracle.json").write_text(json.dumps(oracle))
+    argv = ["--controllers", "ppo=models/ppo.zip", "--laws", "taper:distribution,llm:design_point",
+            "--scenarios", "validation", "--first", "2", "--n-beads", "10", "--jobs", "1",
+            "--oracle", str(tmp_path / "oracle.json"), "--out", str(tmp_path / "out")]
+    assert report.main(argv) == 0
+    out = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert out["best_learned"] == "ppo" and out["n_scenarios"] == 2 and out["oracle"]["J_mean"] == pytest.approx(0.1)
+    assert {t["target"].split()[0] for t in out["targets"]} == {"mean", "upper", "wins", "J"}
+    assert set(out["policies"]) == {"ppo", "taper:distribution", "llm:design_point"}
+    for name in ("report.md", "performance_profile.png", "regret.png"):
+        assert (tmp_path / "out" / name).is_file()
+
+    def no_flight(entries, *args, **kwargs):
+        assert not entries, "every flight was on file"
+        return []
+
+    monkeypatch.setattr(report, "fly_all", no_flight)
+    assert report.main(argv) == 0
+    assert json.loads((tmp_path / "out" / "report.json").read_text())["policies"] == out["policies"]
+    with pytest.raises(SystemExit):
+        report.main([*argv, "--controllers", "x=no/such/model.zip"])
