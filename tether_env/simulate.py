@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from collections.abc import Sequence
-from typing import Any, Literal
+from collections.abc import Callable, Hashable, Sequence
+from typing import Any, Generic, Literal, TypeVar
 
 import numba
 import numpy as np
@@ -313,8 +313,6 @@ def advance_many(
     return outcome
 
 
-_NOMINAL: OrderedDict[tuple[Scenario, float], tuple[float, float]] = OrderedDict()
-_NOMINAL_FLYING: OrderedDict[tuple[Scenario, float], Deployment] = OrderedDict()
 NOMINAL_CACHE_SIZE = 256
 """Nominal impact points kept (the most recent scenarios), and nominal flights kept in progress."""
 NOMINAL_MAX_TIME_S = 300.0
@@ -322,11 +320,92 @@ NOMINAL_MAX_TIME_S = 300.0
 NOMINAL_CHUNK_S = 1.0
 """Flight time of a no-brake flight [s] flown beside each step of a batch (:func:`tether_env.vector.step_many`)."""
 
+Key = TypeVar("Key", bound=Hashable)
+Flight = TypeVar("Flight")
 
-def _keep(cache: OrderedDict, key: Any, value: Any) -> None:
-    cache[key] = value
-    while len(cache) > NOMINAL_CACHE_SIZE:
-        cache.popitem(last=False)
+
+class ImpactCache(Generic[Key, Flight]):
+    """Impact points [ft] of no-brake flights by key, and the flights still in progress.
+
+    The most recent :data:`NOMINAL_CACHE_SIZE` of each are kept. A flight is started by
+    ``start(key)``; a caller may advance it in pieces; :meth:`impact` finishes it with
+    ``finish(flight)`` and :meth:`impacts` finishes several with ``finish_many(flights)``
+    (a list of each one's ``SimulationDivergedError`` or None), with the same impact point to
+    the last bit however it was cut. ``end(flight)`` is the :class:`Deployment` that reached
+    the ground. A diverging flight is dropped, not cached: its own :meth:`impact` raises.
+    The full flight (:mod:`tether_env.simulate`) and the flight with a coarse tail
+    (:mod:`tether_env.tail`) are two such caches.
+    """
+
+    def __init__(self, start: Callable[[Key], Flight], finish: Callable[[Flight], object],
+                 finish_many: Callable[[list[Flight]], list[SimulationDivergedError | None]],
+                 end: Callable[[Flight], Deployment]) -> None:
+        self._start, self._finish, self._finish_many, self._end = start, finish, finish_many, end
+        self._impacts: OrderedDict[Key, tuple[float, float]] = OrderedDict()
+        self._flying: OrderedDict[Key, Flight] = OrderedDict()
+
+    @staticmethod
+    def _keep(cache: OrderedDict, key: Any, value: Any) -> None:
+        cache[key] = value
+        while len(cache) > NOMINAL_CACHE_SIZE:
+            cache.popitem(last=False)
+
+    def flight(self, key: Key) -> Flight | None:
+        """The flight of ``key`` in progress, started if need be; None once its impact point is cached."""
+        if key in self._impacts:
+            return None
+        if key not in self._flying:
+            self._keep(self._flying, key, self._start(key))
+        return self._flying[key]
+
+    def _landed(self, key: Key) -> tuple[float, float]:
+        sim = self._end(self._flying.pop(key))
+        if not sim.impacted:
+            raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
+        self._keep(self._impacts, key, sim.result().impact_point_ft)
+        return self._impacts[key]
+
+    def impact(self, key: Key) -> tuple[float, float]:
+        """The impact point of ``key``'s flight [ft], flown to the ground if not cached."""
+        if key in self._impacts:
+            self._impacts.move_to_end(key)
+            return self._impacts[key]
+        flight = self.flight(key)
+        assert flight is not None
+        try:
+            self._finish(flight)
+        except SimulationDivergedError:
+            self._flying.pop(key)
+            raise
+        return self._landed(key)
+
+    def impacts(self, keys: Sequence[Key]) -> None:
+        """Finish the flights of the keys not yet cached, in one batch."""
+        pending = [(key, f) for key in dict.fromkeys(keys) if (f := self.flight(key)) is not None]
+        errors = self._finish_many([f for _, f in pending]) if pending else []
+        for (key, _), error in zip(pending, errors, strict=True):
+            if error is not None:
+                self._flying.pop(key)
+            else:
+                self._landed(key)
+
+    def clear(self) -> None:
+        """Forget every impact point and flight in progress."""
+        self._impacts.clear()
+        self._flying.clear()
+
+
+def _fly_nominal(sims: list[Deployment]) -> list[SimulationDivergedError | None]:
+    durations = [max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0) for sim in sims]
+    return [o if isinstance(o, SimulationDivergedError) else None for o in advance_many(sims, durations)]
+
+
+_NOMINAL: ImpactCache[tuple[Scenario, float], Deployment] = ImpactCache(
+    start=lambda key: Deployment(key[0], "none", step_scale=key[1]),
+    finish=lambda sim: sim.advance(max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0)),
+    finish_many=_fly_nominal,
+    end=lambda sim: sim,
+)
 
 
 def nominal_flight(scenario: Scenario, step_scale: float = 1.0) -> Deployment | None:
@@ -335,43 +414,17 @@ def nominal_flight(scenario: Scenario, step_scale: float = 1.0) -> Deployment | 
     A caller may advance it by any steps (:func:`advance_many`), then :func:`nominal_impact_ft`
     finishes it: the impact point is the same to the last bit however the flight was cut.
     """
-    key = (scenario, step_scale)
-    if key in _NOMINAL:
-        return None
-    if key not in _NOMINAL_FLYING:
-        _keep(_NOMINAL_FLYING, key, Deployment(scenario, "none", step_scale=step_scale))
-    return _NOMINAL_FLYING[key]
-
-
-def _landed(key: tuple[Scenario, float]) -> tuple[float, float]:
-    """Cache the impact point of a finished nominal flight."""
-    sim = _NOMINAL_FLYING.pop(key)
-    if not sim.impacted:
-        raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
-    _keep(_NOMINAL, key, sim.result().impact_point_ft)
-    return _NOMINAL[key]
+    return _NOMINAL.flight((scenario, step_scale))
 
 
 def nominal_impact_ft(scenario: Scenario, step_scale: float = 1.0) -> tuple[float, float]:
     """Impact point of the lead without a brake [ft] (cached per scenario)."""
-    key = (scenario, step_scale)
-    if key in _NOMINAL:
-        _NOMINAL.move_to_end(key)
-        return _NOMINAL[key]
-    sim = nominal_flight(scenario, step_scale)
-    assert sim is not None
-    try:
-        sim.advance(max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0))
-    except SimulationDivergedError:
-        _NOMINAL_FLYING.pop(key)
-        raise
-    return _landed(key)
+    return _NOMINAL.impact((scenario, step_scale))
 
 
 def clear_nominal_cache() -> None:
     """Forget every cached nominal impact point and flight in progress (as for a stream of new scenarios)."""
     _NOMINAL.clear()
-    _NOMINAL_FLYING.clear()
 
 
 def nominal_impacts_ft(scenarios: Sequence[Scenario], step_scale: float = 1.0) -> None:
@@ -380,15 +433,7 @@ def nominal_impacts_ft(scenarios: Sequence[Scenario], step_scale: float = 1.0) -
     Afterwards :func:`nominal_impact_ft` of each returns at once, with the same value to the
     last bit. A diverging nominal flight is left uncached (its own call raises).
     """
-    keys = list(dict.fromkeys((s, step_scale) for s in scenarios if (s, step_scale) not in _NOMINAL))
-    runs = [nominal_flight(s, scale) for s, scale in keys]
-    flying = [(key, sim) for key, sim in zip(keys, runs, strict=True) if sim is not None]
-    durations = [max(NOMINAL_MAX_TIME_S - sim.time_s, 0.0) for _, sim in flying]
-    for (key, _), outcome in zip(flying, advance_many([sim for _, sim in flying], durations), strict=True):
-        if isinstance(outcome, SimulationDivergedError):
-            _NOMINAL_FLYING.pop(key)
-        else:
-            _landed(key)
+    _NOMINAL.impacts([(s, step_scale) for s in scenarios])
 
 
 def simulate(

@@ -18,7 +18,6 @@ same tail, so that the coarse line's small drift cancels in the miss distance.
 from __future__ import annotations
 
 import dataclasses
-from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -27,7 +26,14 @@ from . import physics as dyn
 from .metrics import relative_acceleration_g
 from .params import ObjectiveParams, Scenario
 from .result import DeploymentResult
-from .simulate import NOMINAL_CHUNK_S, NOMINAL_MAX_TIME_S, Deployment, SimulationDivergedError, _keep, advance_many
+from .simulate import (
+    NOMINAL_CHUNK_S,
+    NOMINAL_MAX_TIME_S,
+    Deployment,
+    ImpactCache,
+    SimulationDivergedError,
+    advance_many,
+)
 from .units import FOOT_M
 
 SETTLED_S = 2.0
@@ -191,8 +197,17 @@ def tail_result(sim: Deployment, tail: Deployment | None) -> DeploymentResult:
     )
 
 
-_TAIL_NOMINAL: OrderedDict[tuple[Scenario, int], tuple[float, float]] = OrderedDict()
-_TAIL_FLYING: OrderedDict[tuple[Scenario, int], TailFlight] = OrderedDict()
+def _fly_tails(flights: list[TailFlight]) -> list[SimulationDivergedError | None]:
+    fly_many(flights)
+    return [f.error for f in flights]
+
+
+_TAIL_NOMINAL: ImpactCache[tuple[Scenario, int], TailFlight] = ImpactCache(
+    start=lambda key: TailFlight(Deployment(key[0], "none"), key[1], NOMINAL_MAX_TIME_S, lock_piece_s=NOMINAL_CHUNK_S),
+    finish=lambda flight: flight.fly(),
+    finish_many=_fly_tails,
+    end=lambda flight: flight.tail if flight.tail is not None else flight.sim,
+)
 
 
 def nominal_tail_flight(scenario: Scenario, tail_beads: int) -> TailFlight | None:
@@ -201,38 +216,12 @@ def nominal_tail_flight(scenario: Scenario, tail_beads: int) -> TailFlight | Non
     A caller may fly any of its pieces (:class:`TailFlight`); :func:`nominal_impact_with_tail_ft`
     finishes it, with the same impact point to the last bit however it was cut.
     """
-    key = (scenario, tail_beads)
-    if key in _TAIL_NOMINAL:
-        return None
-    if key not in _TAIL_FLYING:
-        flight = TailFlight(Deployment(scenario, "none"), tail_beads, NOMINAL_MAX_TIME_S, lock_piece_s=NOMINAL_CHUNK_S)
-        _keep(_TAIL_FLYING, key, flight)
-    return _TAIL_FLYING[key]
-
-
-def _tail_landed(key: tuple[Scenario, int]) -> tuple[float, float]:
-    flight = _TAIL_FLYING.pop(key)
-    end = flight.tail if flight.tail is not None else flight.sim
-    if not end.impacted:
-        raise RuntimeError(f"the lead had not reached the ground after {NOMINAL_MAX_TIME_S} s")
-    _keep(_TAIL_NOMINAL, key, end.result().impact_point_ft)
-    return _TAIL_NOMINAL[key]
+    return _TAIL_NOMINAL.flight((scenario, tail_beads))
 
 
 def nominal_impact_with_tail_ft(scenario: Scenario, tail_beads: int) -> tuple[float, float]:
     """Impact point of the lead without a brake [ft], its settled rest flown on a coarse line (cached)."""
-    key = (scenario, tail_beads)
-    if key in _TAIL_NOMINAL:
-        _TAIL_NOMINAL.move_to_end(key)
-        return _TAIL_NOMINAL[key]
-    flight = nominal_tail_flight(scenario, tail_beads)
-    assert flight is not None
-    try:
-        flight.fly()
-    except SimulationDivergedError:
-        _TAIL_FLYING.pop(key)
-        raise
-    return _tail_landed(key)
+    return _TAIL_NOMINAL.impact((scenario, tail_beads))
 
 
 def nominal_impacts_with_tail_ft(keys: Sequence[tuple[Scenario, int]]) -> None:
@@ -241,16 +230,9 @@ def nominal_impacts_with_tail_ft(keys: Sequence[tuple[Scenario, int]]) -> None:
     Afterwards :func:`nominal_impact_with_tail_ft` of each returns at once with the same value
     to the last bit; a diverging flight is left uncached (its own call raises).
     """
-    pending = [(key, f) for key in dict.fromkeys(keys) if (f := nominal_tail_flight(*key)) is not None]
-    fly_many([f for _, f in pending])
-    for key, flight in pending:
-        if flight.error is not None:
-            _TAIL_FLYING.pop(key)
-        else:
-            _tail_landed(key)
+    _TAIL_NOMINAL.impacts(keys)
 
 
 def clear_tail_cache() -> None:
     """Forget every cached no-brake impact point with a coarse tail, and the flights in progress."""
     _TAIL_NOMINAL.clear()
-    _TAIL_FLYING.clear()
