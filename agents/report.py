@@ -228,9 +228,12 @@ def _by_quartile(values: np.ndarray, ratio: np.ndarray) -> list[dict[str, float]
 
 
 def targets(report: dict[str, Any]) -> list[dict[str, Any]]:
-    """Issue 14's targets on the best learned brake (lowest validation mean J): each with its figures."""
+    """Issue 14's targets on the best learned brake (lowest validation mean J): each with its figures.
+
+    None without a learned brake or without :data:`YARDSTICK` among the fixed laws.
+    """
     best = report.get("best_learned")
-    if best is None:
+    if best is None or YARDSTICK not in report["policies"]:
         return []
     figures = report["policies"][best]
     yard = report["policies"][YARDSTICK]["objective_J"]["mean"]["value"]
