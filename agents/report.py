@@ -61,7 +61,7 @@ from .evaluate import episode_J
 from .pool import check_jobs
 from .robustness import PolicyEntry, fly_all
 from .scenarios import CONDITIONS, scenario_set
-from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates
+from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept_models
 
 DEFAULT_LAWS = ("llm:distribution", "lrm:distribution", "taper:distribution",
                 "llm:design_point", "lrm:design_point", "taper:design_point")
@@ -88,11 +88,6 @@ class Controller:
     """Mean over seeds of each kept model's mean J on its training's validation scenarios (None: no record)."""
 
 
-def _seed_number(path: Path) -> int:
-    match = re.search(r"seed_(-?\d+)", str(path))
-    return int(match.group(1)) if match else 0
-
-
 def kept_validation_J(model: Path) -> float | None:
     """The lowest mean J of the model's training evaluations (its run's ``evaluations.json``, or a sibling's)."""
     for candidate in (model.parent / "evaluations.json", model.with_name(model.stem + ".evaluations.json")):
@@ -111,10 +106,11 @@ def load_controller(label: str, path: str | Path) -> Controller:
             raise ValueError(f"controller {label}: no model file {path}")
         models, seeds = [path], [path.stem]
     else:
-        models = sorted(path.glob("seed_*/*/*/best_model.zip"), key=_seed_number)
-        if not models:
-            raise ValueError(f"controller {label}: no seed_*/<algo>/<env>_1/best_model.zip under {path}")
-        seeds = [f"seed_{_seed_number(m)}" for m in models]
+        try:
+            kept = kept_models(path)
+        except ValueError as err:
+            raise ValueError(f"controller {label}: {err}") from err
+        seeds, models = [k[0] for k in kept], [k[1] for k in kept]
     scores = [kept_validation_J(m) for m in models]
     validation = None if any(s is None for s in scores) else float(np.mean([s for s in scores if s is not None]))
     return Controller(label, tuple(str(m) for m in models), tuple(seeds), validation)

@@ -6,9 +6,12 @@
 Each entry of ``--policies`` is a specification as in :mod:`agents.evaluate` (``none``,
 ``llm``, ``lrm``, ``taper``, ``LAW:NAME`` for a saved design, or a trained model ``.zip``),
 optionally labelled ``LABEL=SPEC`` (``ppo=models/ppo.zip``); the label defaults to the
-specification. A fixed law is flown as the env's passive law (the evaluation's default: the law at
-the physics rate, exactly as :func:`tether_env.simulate` flies it, the strongest way to fly
-it); a trained model is flown as a policy.
+specification. A SPEC that is a folder is a study of :mod:`agents.seeds`
+(``rate=logs/seeds/rate``): each seed's kept model is a policy ``LABEL/seed_S`` of the
+tables, and the sweeps' figures draw the seeds as one line, their median, in a band from
+the best seed to the worst. A fixed law is flown as the env's passive law (the evaluation's
+default: the law at the physics rate, exactly as :func:`tether_env.simulate` flies it, the
+strongest way to fly it); a trained model is flown as a policy.
 
 Every policy flies the same scenarios:
 
@@ -78,6 +81,7 @@ from tether_env.params import Scenario, ScenarioRanges
 from .evaluate import SUMMARY_KEYS, episode_J, evaluate, statistics
 from .pool import run_tasks
 from .scenarios import CONDITIONS, scenario_set
+from .seeds import kept_models
 
 METRICS = SUMMARY_KEYS
 """Metrics written for every episode (the simulator's keys), followed in the CSVs by ``diverged``."""
@@ -197,7 +201,8 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
     Parameters
     ----------
     text : str or sequence of str
-        ``"none,llm:design_point,ppo=models/ppo.zip"`` or the entries as a list.
+        ``"none,llm:design_point,ppo=models/ppo.zip"`` or the entries as a list. A SPEC that
+        is a folder is a study of :mod:`agents.seeds`: one entry ``LABEL/seed_S`` per seed.
 
     Returns
     -------
@@ -213,7 +218,10 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
         label, spec = label.strip(), spec.strip()
         if not label or not spec:
             raise ValueError(f"policy entry must be SPEC or LABEL=SPEC, got {item!r}")
-        out.append(PolicyEntry(label, spec))
+        if Path(spec).is_dir():  # a seeds study: each seed's kept model, drawn as one band
+            out += [PolicyEntry(f"{label}/{seed}", str(model)) for seed, model in kept_models(Path(spec))]
+        else:
+            out.append(PolicyEntry(label, spec))
     if not out:
         raise ValueError("no policies given")
     labels = [p.label for p in out]
@@ -434,6 +442,15 @@ def line_style(index: int) -> dict[str, Any]:
     return {"color": f"C{index % 10}", "linestyle": ("-", "--", ":")[group % 3], "marker": ("o", "s", "^")[group % 3]}
 
 
+def policy_groups(policies: Sequence[PolicyEntry]) -> dict[str, list[int]]:
+    """The policies' indices by group: ``NAME/seed_S`` labels under ``NAME``, any other label alone."""
+    groups: dict[str, list[int]] = {}
+    for p, policy in enumerate(policies):
+        name, _, seed = policy.label.rpartition("/")
+        groups.setdefault(name if name and seed.startswith("seed_") else policy.label, []).append(p)
+    return groups
+
+
 def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntry],
               episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
     """The 2x2 figure of one sweep: peak load, peak follower acceleration, time to steady state and J.
@@ -445,7 +462,8 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
     values : sequence of float
         Its values.
     policies : sequence of PolicyEntry
-        The policies, one line each.
+        The policies, one line each; the seeds of a study (labels ``NAME/seed_S``) one
+        line, their median, in a band from the best to the worst seed.
     episodes : sequence of sequence of dict
         ``episodes[p][k]``: policy ``p`` at ``values[k]``.
     path : Path
@@ -462,10 +480,15 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
         ax.axvspan(*axis.training, color="0.85", zorder=0)
         ax.axvline(axis.design, color="k", linestyle="--", linewidth=1.0, zorder=1)
         top = blended_transform_factory(ax.transData, ax.transAxes)
-        for p, policy in enumerate(policies):
-            y = np.array([float(e["metrics"][key]) if e["metrics"] is not None else np.nan for e in episodes[p]])
-            (line,) = ax.plot(x, y, markersize=4, label=policy.label, zorder=3, **line_style(p))
-            failed = np.isnan(y)
+        for g, (group, members) in enumerate(policy_groups(policies).items()):
+            ys = np.array([[float(e["metrics"][key]) if e["metrics"] is not None else np.nan for e in episodes[p]]
+                           for p in members])
+            y = np.median(ys, axis=0) if len(members) > 1 else ys[0]
+            label = group if len(members) == 1 else f"{group} (median, band: {len(members)} seeds)"
+            (line,) = ax.plot(x, y, markersize=4, label=label, zorder=3, **line_style(g))
+            if len(members) > 1:
+                ax.fill_between(x, ys.min(axis=0), ys.max(axis=0), color=line.get_color(), alpha=0.2, zorder=2)
+            failed = np.isnan(ys).any(axis=0)
             if failed.any():
                 any_failed = True
                 ax.plot(x[failed], np.full(failed.sum(), 0.97), linestyle="none", marker="x", markersize=7,

@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import warnings
@@ -65,6 +66,20 @@ def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int 
     if len(runs) != 1:
         raise RuntimeError(f"seed {seed}: expected one run with evaluations in {folder}, found {len(runs)}")
     return str(runs[0].parent)
+
+
+def seed_number(path: Path) -> int:
+    """The ``S`` of the ``seed_S`` folder in a path (0 if none)."""
+    match = re.search(r"seed_(-?\d+)", str(path))
+    return int(match.group(1)) if match else 0
+
+
+def kept_models(study: Path) -> list[tuple[str, Path]]:
+    """``(seed_S, kept model)`` of each trained seed of a study folder, by seed; ``ValueError`` if none."""
+    models = sorted(Path(study).glob("seed_*/*/*/best_model.zip"), key=seed_number)
+    if not models:
+        raise ValueError(f"no seed_*/<algo>/<env>_1/best_model.zip under {study}")
+    return [(f"seed_{seed_number(m)}", m) for m in models]
 
 
 def kept_evaluation(run: Path) -> dict[str, Any]:

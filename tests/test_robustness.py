@@ -33,6 +33,21 @@ def test_parse_policies_labels_and_modes():
         rb.parse_policies("=llm")
 
 
+def test_a_seeds_study_is_one_policy_a_seed_drawn_as_one_band(tmp_path):
+    for seed in (2, 0, 10):
+        run = tmp_path / "rate" / f"seed_{seed}" / "ppo" / "TetherReelRateRandom-v1_1"
+        run.mkdir(parents=True)
+        (run / "best_model.zip").write_bytes(b"")
+    entries = rb.parse_policies(f"llm,rate={tmp_path / 'rate'}")
+    assert [e.label for e in entries] == ["llm", "rate/seed_0", "rate/seed_2", "rate/seed_10"]
+    assert entries[3].spec.endswith("seed_10/ppo/TetherReelRateRandom-v1_1/best_model.zip")
+    assert rb.policy_groups(entries) == {"llm": [0], "rate": [1, 2, 3]}
+    episodes = [[{"metrics": {k: float(p + v) for k in rb.METRICS}} for v in (1.0, 2.0)] for p in range(4)]
+    path = tmp_path / "axis.png"
+    rb.plot_axis(rb.AXES[0], [400.0, 600.0], entries, episodes, path)
+    assert path.read_bytes()[:8] == PNG_MAGIC
+
+
 def test_axes_span_past_the_training_ranges():
     for axis in rb.AXES:
         values = axis.values(8)
