@@ -7,7 +7,8 @@
 A *controller* is one training configuration trained with several seeds. ``PATH`` is a
 study folder of :mod:`agents.seeds` (each seed's kept model is
 ``seed_S/<algo>/<env>_1/best_model.zip``, the evaluation with the lowest mean J on the
-validation scenarios) or one model ``.zip`` (a single seed). A fixed law (``--laws``,
+validation scenarios), one model ``.zip`` (a single seed) or a pattern of them
+(``models/ppo*.zip``: a seed each). A fixed law (``--laws``,
 by default the LLM, the LRM and the taper, each designed over the distribution and at
 the paper's design point) flies as the env's passive law, at its best.
 
@@ -44,6 +45,7 @@ scenarios, the fixed laws' yardsticks or the oracle; this module joins them.
 from __future__ import annotations
 
 import argparse
+import glob
 import hashlib
 import json
 import re
@@ -99,12 +101,13 @@ def kept_validation_J(model: Path) -> float | None:
 
 
 def load_controller(label: str, path: str | Path) -> Controller:
-    """A controller from a seeds study folder or one model ``.zip`` (see the module docstring)."""
+    """A controller from a seeds study folder, a model ``.zip`` or a pattern of them (module docstring)."""
     path = Path(path)
     if path.suffix == ".zip":
-        if not path.is_file():
+        models = sorted(Path(m) for m in glob.glob(str(path))) if glob.has_magic(str(path)) else [path]
+        if not models or not all(m.is_file() for m in models):
             raise ValueError(f"controller {label}: no model file {path}")
-        models, seeds = [path], [path.stem]
+        seeds = [m.stem for m in models]
     else:
         try:
             kept = kept_models(path)

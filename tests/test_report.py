@@ -62,3 +62,20 @@ def test_a_tiny_report_end_to_end_and_its_flights_are_kept(tmp_path, monkeypatch
     assert json.loads((tmp_path / "out" / "report.json").read_text())["policies"] == out["policies"]
     with pytest.raises(SystemExit):
         report.main([*argv, "--controllers", "x=no/such/model.zip"])
+
+
+def test_a_controller_is_a_pattern_of_models_or_a_seeds_study(tmp_path):
+    for name, best in (("a", 0.3), ("b", 0.5)):
+        (tmp_path / f"m_{name}.zip").write_bytes(b"")
+        evaluations = [{"objective_J_mean": best + 1.0}, {"objective_J_mean": best}]
+        (tmp_path / f"m_{name}.evaluations.json").write_text(json.dumps({"evaluations": evaluations}))
+    c = report.load_controller("m", tmp_path / "m_*.zip")
+    assert c.seeds == ("m_a", "m_b") and c.validation_J == pytest.approx(0.4)
+    run = tmp_path / "study" / "seed_3" / "ppo" / "X_1"
+    run.mkdir(parents=True)
+    (run / "best_model.zip").write_bytes(b"")
+    c = report.load_controller("s", tmp_path / "study")
+    assert c.seeds == ("seed_3",) and c.validation_J is None  # no evaluations: it cannot be ranked
+    for missing in (tmp_path / "none_*.zip", tmp_path / "nowhere"):
+        with pytest.raises(ValueError, match="controller x"):
+            report.load_controller("x", missing)
