@@ -74,6 +74,8 @@ DESIGN_POINT_LAW = "llm:design_point"
 """The law the design-point target measures against: the LLM designed there."""
 TERMS = ("J_accel", "J_steady", "J_load", "J_miss")
 """J's four terms (Eq. 15)."""
+RATIO_AXIS_MAX = 20.0
+"""Right end of ``regret.png``'s axis of ``J / J_oracle``: the laws far off the oracle run past it."""
 OUT_DIR = Path("docs/report")
 
 
@@ -344,7 +346,7 @@ def markdown(report: dict[str, Any]) -> str:
 
 def figures(report: dict[str, Any], flights: dict[str, dict[str, Any]], groups: dict[str, list[str]],
             out: Path, oracle: np.ndarray | None) -> None:
-    """``performance_profile.png`` (rliable score distributions with intervals) and ``regret.png``."""
+    """``performance_profile.png`` (rliable score distributions, their intervals, the oracle dashed), ``regret.png``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from rliable import library
@@ -361,9 +363,11 @@ def figures(report: dict[str, Any], flights: dict[str, dict[str, Any]], groups: 
     for name in scores:
         line, = ax.plot(thresholds, profiles[name], label=name)
         ax.fill_between(thresholds, cis[name][0], cis[name][1], color=line.get_color(), alpha=0.2)
+    if oracle is not None:
+        ax.plot(thresholds, [np.mean(oracle < t) for t in thresholds], "k--", label=f"oracle ({oracle.size} scenarios)")
     ax.set(xscale="log", xlabel="J", ylabel="fraction of seed-scenario pairs below J",
            title=f"Performance profiles on {report['n_scenarios']} scenarios of {report['scenarios']}")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="lower right")
     FigureCanvasAgg(fig).print_png(out / "performance_profile.png")
     if oracle is None:
         return
@@ -373,9 +377,9 @@ def figures(report: dict[str, Any], flights: dict[str, dict[str, Any]], groups: 
         ratio = np.sort((s[:, :oracle.size] / oracle).ravel())
         ax.plot(ratio, np.arange(1, ratio.size + 1) / ratio.size, label=name)
     ax.axvline(1.0, color="k", lw=0.8, ls="--")
-    ax.set(xscale="log", xlabel="J / J_oracle", ylabel="fraction of seed-scenario pairs",
-           title=f"Regret against the oracle on {oracle.size} scenarios")
-    ax.legend(fontsize=8)
+    ax.set(xscale="log", xlim=(0.5, RATIO_AXIS_MAX), xlabel="J / J_oracle", ylabel="fraction of seed-scenario pairs",
+           title=f"Regret against the oracle on {oracle.size} scenarios (axis cut at {RATIO_AXIS_MAX:g})")
+    ax.legend(fontsize=8, loc="lower right")
     FigureCanvasAgg(fig).print_png(out / "regret.png")
 
 
