@@ -13,11 +13,14 @@ theme:
 hooks:
   - docs/hooks.py
 
-# written by python -m agents.robustness beside its CSVs and figures; included in results.md
+# tables written by the study commands (agents.robustness, .oracle, .report, .bead_count) beside their data,
+# included in the pages that discuss them
 exclude_docs: |
   hooks.py
   robustness/summary.md
   oracle_smoke/oracle.md
+  oracle/oracle.md
+  report/report.md
   convergence/convergence_*.md
 
 validation:
@@ -43,6 +46,7 @@ nav:
   - Training: training.md
   - Results: results.md
   - The oracle: oracle.md
+  - The report: report.md
   - The fixed laws: baselines.md
   - The model: model.md
   - Parameters: parameters.md

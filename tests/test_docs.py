@@ -52,3 +52,17 @@ def test_the_readme_results_are_the_test_set_study_s():
         win = s["win_rate"].get("taper:distribution")
         want.append("-" if win is None else f"{100 * win:.1f} %")
         assert cells == want, label
+
+
+def test_the_readme_oracle_figures_are_the_oracle_s_and_the_report_s():
+    """The README's mean J of the oracle and of taper:distribution on its scenarios, as their commands wrote them."""
+    import json
+
+    oracle = json.loads((ROOT / "docs" / "oracle" / "oracle.json").read_text())
+    report = json.loads((ROOT / "docs" / "report" / "report.json").read_text())
+    mean_oracle = sum(r["oracle_J"] for r in oracle["scenarios"]) / len(oracle["scenarios"])
+    taper = report["policies"]["taper:distribution"]["regret"]["J_mean_on_oracle_scenarios"]
+    match = re.search(r"mean J (\d\.\d+) on those (\d+), against (\d\.\d+) for\s+`taper:distribution`", README)
+    assert match is not None
+    assert (match.group(1), int(match.group(2)), match.group(3)) == (f"{mean_oracle:.3f}", len(oracle["scenarios"]),
+                                                                      f"{taper:.3f}")
