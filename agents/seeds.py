@@ -30,7 +30,6 @@ import os
 import re
 import subprocess
 import sys
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -96,16 +95,19 @@ def bootstrap_intervals(scores: dict[str, np.ndarray], function: Callable[[np.nd
                         seed: int = 0) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """``rliable``'s point estimates and 95 % stratified-bootstrap intervals of ``function``, seeded.
 
-    ``scores`` maps a name to a runs-by-tasks matrix. rliable seeds its resampling with a
-    ``RandomState``, which its bootstrap library (``arch``) warns it will drop; the warning
-    is silenced here, where the seeding is deliberate.
+    ``scores`` maps a name to a runs-by-tasks matrix. rliable's stratified bootstrap draws its
+    resamples from NumPy's global generator and ignores its ``random_state`` argument, so the
+    global generator is seeded here for the call and given back its state after it: the
+    same scores give the same intervals.
     """
     from rliable import library
 
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", "random_state is deprecated", FutureWarning)
-        return library.get_interval_estimates(scores, function, reps=BOOTSTRAP_REPS,
-                                              random_state=np.random.RandomState(seed))
+    state = np.random.get_state()  # noqa: NPY002  (rliable draws from the legacy global generator)
+    np.random.seed(seed)  # noqa: NPY002
+    try:
+        return library.get_interval_estimates(scores, function, reps=BOOTSTRAP_REPS)
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
 
 
 def interval_estimates(scores: np.ndarray, seed: int = 0) -> dict[str, dict[str, float]]:

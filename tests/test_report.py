@@ -79,3 +79,13 @@ def test_a_controller_is_a_pattern_of_models_or_a_seeds_study(tmp_path):
     for missing in (tmp_path / "none_*.zip", tmp_path / "nowhere"):
         with pytest.raises(ValueError, match="controller x"):
             report.load_controller("x", missing)
+
+
+def test_the_intervals_are_the_same_for_the_same_scores():
+    from agents.seeds import interval_estimates
+
+    x = np.random.default_rng(1).lognormal(size=(3, 40))
+    before = np.random.get_state()[1].copy()  # noqa: NPY002  (the generator rliable draws from)
+    assert interval_estimates(x) == interval_estimates(x)
+    assert interval_estimates(x) != interval_estimates(x, seed=1)
+    assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002  (left as it was)
