@@ -16,8 +16,8 @@ Every seed of every controller and every fixed law flies the same pinned scenari
 (``--scenarios``, the sealed ``test`` set by default, ``--first K`` of them) and the
 paper's design point, through :func:`agents.robustness.fly_all` (a local pool or a Ray
 cluster). Each policy's flights are kept in ``OUT/flights/`` with what made them (the
-specification, a digest of the model file, the scenarios), so a rerun flies only what
-changed. From them, for each controller and each fixed law:
+specification, a digest of the model file, one of the code and data that fly it, the
+scenarios), so a rerun flies only what changed. From them, for each controller and each fixed law:
 
 - the mean and the interquartile mean (IQM) of J, with 95 % stratified-bootstrap
   intervals over seeds (``rliable``; a fixed law is one deterministic run, its interval
@@ -135,6 +135,23 @@ def parse_controllers(text: str) -> list[Controller]:
     return out
 
 
+def package_digest() -> str:
+    """sha256 over the source and data of ``tether_env`` and ``agents`` (this module aside).
+
+    Any change to the physics, a law, a design, the scenario sets or the evaluation loop
+    changes it, so flights on file are flown again.
+    """
+    import tether_env
+
+    digest = hashlib.sha256()
+    for root in (Path(tether_env.__file__).parent, Path(__file__).parent):
+        for file in sorted(root.rglob("*")):
+            if file.is_file() and file.suffix in (".py", ".json", ".yml") and file != Path(__file__):
+                digest.update(f"{root.name}/{file.relative_to(root)}".encode())
+                digest.update(file.read_bytes())
+    return digest.hexdigest()
+
+
 def _digest(spec: str) -> str | None:
     """A model file's sha256 (None for a fixed law's specification)."""
     path = Path(spec)
@@ -156,9 +173,10 @@ def fly_policies(entries: Sequence[PolicyEntry], spec: str, first: int | None, n
     folder.mkdir(parents=True, exist_ok=True)
     flights: dict[str, dict[str, Any]] = {}
     todo = []
+    package = package_digest()
     for entry in entries:
-        key = {"spec": entry.spec, "sha256": _digest(entry.spec), "scenarios": spec, "first": first,
-               "n_beads": n_beads}
+        key = {"spec": entry.spec, "sha256": _digest(entry.spec), "package": package, "scenarios": spec,
+               "first": first, "n_beads": n_beads}
         file = folder / (re.sub(r"[^A-Za-z0-9_.-]+", "_", entry.label) + ".json")
         if file.is_file() and json.loads(file.read_text())["key"] == key:
             flights[entry.label] = json.loads(file.read_text())
