@@ -37,12 +37,19 @@ def _profile(b: np.ndarray, first: int, s: float, line_length: float) -> float:
     return lo + (x - k) * (hi - lo)
 
 
-@numba.njit(cache=True)
-def brake_force(b: np.ndarray, s: float, rate: float, line_length: float) -> float:
-    """Brake characteristic F_r(s, s_dot) [N] (see :mod:`tether_env.laws`)."""
+@numba.njit(cache=True, inline="always")
+def _rate_free_force(b: np.ndarray, s: float, line_length: float) -> float:
+    """The part of F_r [N] that does not depend on the pay-out rate: constant, command, profile, LLM (Eq. 14)."""
     f = b[B_CONST] + b[B_COMMAND] + _profile(b, B_FORCE_PROFILE, s, line_length)
     if b[B_LEN_GAIN] > 0.0 and s > b[B_LEN_START]:
         f += b[B_LEN_GAIN] * (s - b[B_LEN_START])
+    return f
+
+
+@numba.njit(cache=True)
+def brake_force(b: np.ndarray, s: float, rate: float, line_length: float) -> float:
+    """Brake characteristic F_r(s, s_dot) [N] (see :mod:`tether_env.laws`)."""
+    f = _rate_free_force(b, s, line_length)
     if b[B_RATE_GAIN] > 0.0:
         v_ref = _rate_reference(b, s, line_length)
         if rate > v_ref:
@@ -77,10 +84,7 @@ def solve_reel_rate(
         The pay-out rate after the step [m/s] and the friction force applied [N].
     """
     inertia_rate = reel_mass / dt  # m_eff / dt [kg/s]
-    fixed = b[B_CONST] + b[B_COMMAND] + _profile(b, B_FORCE_PROFILE, s, line_length)
-    if b[B_LEN_GAIN] > 0.0 and s > b[B_LEN_START]:
-        fixed += b[B_LEN_GAIN] * (s - b[B_LEN_START])
-    drive = tension - fixed
+    drive = tension - _rate_free_force(b, s, line_length)
     u = rate + drive / inertia_rate
     if b[B_RATE_GAIN] > 0.0:
         v_ref = _rate_reference(b, s, line_length)
