@@ -26,7 +26,7 @@ import numpy as np
 from tether_env.design import load_design
 from tether_env.env import SENSOR_SCALES
 from tether_env.interfaces import BrakeForce, BrakeInterface
-from tether_env.laws import LLM, LRM, NoBrake, ReelLaw, TaperedRateLimit
+from tether_env.laws import CLUTCH_GAIN, LLM, LRM, NoBrake, ReelLaw, TaperedRateLimit
 
 PredictResult = tuple[np.ndarray, Any]
 
@@ -151,7 +151,8 @@ class LRMPolicy(LawPolicy):
 
     law_name = "lrm"
 
-    def __init__(self, law: ReelLaw | None = None, *, r1: float = 1697.26, r2: float = 42.62, **kwargs: Any) -> None:
+    def __init__(self, law: ReelLaw | None = None, *, r1: float = CLUTCH_GAIN, r2: float = LRM.r2,
+                 **kwargs: Any) -> None:
         super().__init__(law if law is not None else LRM(r1, r2), **kwargs)
 
 

@@ -27,12 +27,9 @@ from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
-from .laws import B_COMMAND, B_RATE_CAP, B_RATE_GAIN, LRM, NoBrake, ReelLaw, TaperedRateLimit
+from .laws import B_COMMAND, B_RATE_CAP, B_RATE_GAIN, CLUTCH_GAIN, LRM, NoBrake, ReelLaw, TaperedRateLimit
 from .params import check_range
 from .units import FOOT_M, lbf_per_fps2_to_si, lbf_to_n
-
-CLUTCH_GAIN = 1697.26
-"""Quadratic gain of a rate-limiting clutch [lbf/(ft/s)^2]: the paper's LRM R1 (Eq. 13)."""
 
 
 @runtime_checkable

@@ -46,6 +46,10 @@ B_FORCE_PROFILE = 8  #: first of the profile's forces at the knots [N]
 B_RATE2_PROFILE = B_FORCE_PROFILE + PROFILE_KNOTS  #: first of its squared rate limits at the knots [(m/s)^2]; inf: none
 N_BRAKE = B_RATE2_PROFILE + PROFILE_KNOTS
 
+CLUTCH_GAIN = 1697.26
+"""Quadratic gain of a rate-limiting clutch [lbf/(ft/s)^2]: the paper's LRM R1 (Eq. 13).
+
+The LRM's default R1, and the clutch of every law and interface that limits the rate."""
 BASE_FORCE_LBF = 1.0
 """The paper's ``+ 1`` of Eqs. 13-14 [lbf]; applied below the thresholds too, so the laws are continuous."""
 
@@ -103,7 +107,7 @@ class LRM(ReelLaw):
     ``F_r = R1 (s_dot - R2)^2 + 1`` [lbf] for ``s_dot >= R2`` [ft/s], else 1 lbf.
     """
 
-    r1: float = 1697.26
+    r1: float = CLUTCH_GAIN
     """Quadratic gain R1 [lbf/(ft/s)^2]."""
     r2: float = 42.62
     """Rate threshold R2 [ft/s]."""
@@ -178,7 +182,7 @@ class TaperedRateLimit(ReelLaw):
     """Rate cap R2 [ft/s]."""
     end_rate_fps: float = 1.0
     """Rate v_end allowed at full length [ft/s]: small, so the reel locks almost at rest."""
-    clutch_gain: float = 1697.26
+    clutch_gain: float = CLUTCH_GAIN
     """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
     spring_gain_lbf_ft: float = 0.0
     """Gain of an LLM spring acting beside the clutch [lbf/ft] (0: none), Eq. 14's R1."""
@@ -255,7 +259,7 @@ class ProfileBrake(ReelLaw):
     """Brake force at each knot [lbf], beside the paper's ``+ 1``."""
     rate_knots_fps: tuple[float, ...] | None = None
     """Pay-out rate limit at each knot [ft/s]; None: no rate limit (no clutch)."""
-    clutch_gain: float = 1697.26
+    clutch_gain: float = CLUTCH_GAIN
     """Quadratic gain G of the clutch [lbf/(ft/s)^2] (the paper's LRM R1)."""
     name: ClassVar[str] = "profile"
 
