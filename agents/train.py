@@ -26,7 +26,9 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
   replay buffer, are written whole even when Ctrl-C or SIGTERM lands during the write, and
   a stopped run writes one last checkpoint and exits with status 130;
 - ``--resume CHECKPOINT`` continues a run in its own folder to ``-n`` steps, with its
-  configuration, statistics, replay buffer and evaluation history.
+  configuration, statistics, replay buffer and evaluation history;
+- ``--optimize`` trials of PPO draw from :func:`agents.samplers.sample_ppo_params`: the
+  Zoo's space with the initial action spread and gSDE added.
 """
 
 from __future__ import annotations
@@ -231,6 +233,21 @@ def _manager_class() -> type:
                     if steps is not None:
                         keep_evaluations(callback, Path(self.save_path) / "evaluations.npz", steps)
             self.callbacks.append(EpisodeObjectiveLogger())
+
+        # studies
+        def objective(self, trial: Any) -> float:
+            """The Zoo's trial, with this package's search space where it has one (:mod:`agents.samplers`)."""
+            from rl_zoo3 import hyperparams_opt
+
+            from .samplers import SAMPLERS
+
+            zoo_sampler = hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo]
+            # The Zoo reads its samplers from this table at each trial; ours stands in for the trial.
+            hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo] = SAMPLERS.get(self.algo, zoo_sampler)
+            try:
+                return super().objective(trial)
+            finally:
+                hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo] = zoo_sampler
 
         # training
         def learn(self, model: Any) -> None:

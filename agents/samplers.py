@@ -1,0 +1,51 @@
+"""Optuna search spaces of ``--optimize`` that the RL Zoo's lack.
+
+The Zoo's PPO sampler (``rl_zoo3.hyperparams_opt.sample_ppo_params``) returns a whole
+``policy_kwargs``, which replaces the hyperparameter file's: every trial then starts with
+SB3's ``log_std_init = 0``, a spread of one on actions in [-1, 1]. On this package's envs
+such noise is a brake slammed on and off every control interval (a rate limit that
+jumps by 250 ft/s), so a study would rank hyperparameters by how they survive it. The
+Zoo samples neither the initial spread nor state-dependent exploration (gSDE, SB3's
+``use_sde``), which draws noise that varies smoothly with the state. :func:`sample_ppo_params`
+is the Zoo's space with those two added and the minibatch kept to at least 32 samples
+and rollouts to at least 256 steps (an episode is 40-90 control steps), converted to
+SB3's arguments by the Zoo's own ``convert_onpolicy_params``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def sample_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+    """PPO hyperparameters for one Optuna ``trial`` (the Zoo's sampler signature; module docstring)."""
+    from rl_zoo3.hyperparams_opt import convert_onpolicy_params
+
+    sampled = {
+        "batch_size_pow": trial.suggest_int("batch_size_pow", 5, 9),  # 32-512
+        "n_steps_pow": trial.suggest_int("n_steps_pow", 8, 12),  # 256-4096
+        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 1e-4, 0.03, log=True),
+        "one_minus_gae_lambda": trial.suggest_float("one_minus_gae_lambda", 1e-4, 0.1, log=True),
+        "learning_rate": trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True),
+        "ent_coef": trial.suggest_float("ent_coef", 1e-8, 0.1, log=True),
+        "clip_range": trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3, 0.4]),
+        "n_epochs": trial.suggest_categorical("n_epochs", [1, 5, 10, 20]),
+        "max_grad_norm": trial.suggest_float("max_grad_norm", 0.3, 2.0),
+        "net_arch": trial.suggest_categorical("net_arch", ["tiny", "small", "medium"]),
+        "activation_fn": trial.suggest_categorical("activation_fn", ["tanh", "relu"]),
+    }
+    log_std_init = trial.suggest_float("log_std_init", -4.0, 0.0)
+    use_sde = trial.suggest_categorical("use_sde", [False, True])
+    for name in ("n_steps", "batch_size"):
+        trial.set_user_attr(name, 2 ** sampled[f"{name}_pow"])
+    trial.set_user_attr("gamma", 1.0 - sampled["one_minus_gamma"])
+    hyperparams = convert_onpolicy_params(sampled)
+    hyperparams["policy_kwargs"]["log_std_init"] = log_std_init
+    hyperparams["use_sde"] = use_sde
+    if use_sde:
+        hyperparams["sde_sample_freq"] = trial.suggest_categorical("sde_sample_freq", [-1, 8, 32])
+    return hyperparams
+
+
+SAMPLERS = {"ppo": sample_ppo_params}
+"""This package's sampler of each algorithm that has one; the others are the Zoo's."""
