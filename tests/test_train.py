@@ -292,6 +292,27 @@ def test_an_optuna_study_from_two_processes_shares_one_journal(tmp_path):
     assert len(workers) == 2  # both processes wrote trials
     # the objective is minus the mean J on the validation scenarios (here the design point), each trial's own
     assert all(-1.0 < t.value < 0.0 for t in trials)
+    # the trials drew from the package's space (agents.samplers): the initial action spread is one of its parameters
+    assert all(-4.0 <= t.params["log_std_init"] <= 0.0 for t in trials)
+
+
+def test_the_ppo_search_space_adds_the_action_spread_and_gsde_to_the_zoo_s():
+    import optuna
+    from rl_zoo3 import hyperparams_opt
+
+    from agents.samplers import sample_ppo_params
+    from agents.train import _manager_class
+
+    zoo_table = dict(hyperparams_opt.HYPERPARAMS_SAMPLER)
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3))
+    drawn = [sample_ppo_params(study.ask(), 1, 1, {}) for _ in range(40)]
+    assert all(-4.0 <= h["policy_kwargs"]["log_std_init"] <= 0.0 for h in drawn)
+    assert {h["use_sde"] for h in drawn} == {False, True}
+    assert all(("sde_sample_freq" in h) == h["use_sde"] for h in drawn)
+    assert all(32 <= h["batch_size"] <= 512 and 256 <= h["n_steps"] <= 4096 for h in drawn)
+    assert all(0.97 <= h["gamma"] < 1.0 and "net_arch" in h["policy_kwargs"] for h in drawn)
+    _manager_class()
+    assert hyperparams_opt.HYPERPARAMS_SAMPLER == zoo_table  # the Zoo's table is swapped only during a trial
 
 
 def test_an_interrupt_while_a_file_is_written_waits_until_it_is_complete():
@@ -347,3 +368,4 @@ def test_evaluations_fly_the_full_flight_whatever_the_training_env_used(tmp_path
     assert all(env.unwrapped.tail_beads is None for env in venv.pinned)
     out = evaluate("taper:distribution", scenarios, env_id="TetherReelResidualRandom-v1", env_kwargs=kwargs)
     assert out["env_kwargs"]["n_beads"] == 10 and not set(out["env_kwargs"]) & {"tail_beads", "design_point_fraction"}
+
