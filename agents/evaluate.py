@@ -12,7 +12,9 @@ Every policy of an evaluation flies the same list of scenarios: ``--scenarios`` 
 ``design_point`` or ``seed:N:COUNT``), ``--first K`` keeps its first ``K``, and episode
 ``i`` resets with ``options={"scenario": scenarios[i]}``. A trained model flies in the env
 it was trained in, with its physics arguments (bead count, brake interface, passive law,
-observation) and without its training-only ones (scenario sampling, design-point mixing:
+observation), or with those its training's evaluations flew (the Zoo's
+``--eval-env-kwargs``, which replace the training's: a run trained at a coarse bead count
+and evaluated at a fine one), and without its training-only ones (scenario sampling, design-point mixing:
 :data:`~tether_env.env.SCENARIO_SAMPLING_ARGUMENTS`). A fixed law flies as the env's
 passive law at the physics rate, commanding nothing, exactly as
 :func:`tether_env.simulate` flies it; with ``--held`` it is instead sampled at the control
@@ -177,7 +179,8 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
         from .trained import load_trained
 
         policy, config = load_trained(spec)
-        return PolicySpec(policy, None, config.get("env"), dict(config.get("env_kwargs", {})), spec)
+        env_kwargs = config.get("eval_env_kwargs") or config.get("env_kwargs", {})  # the Zoo's: one replaces the other
+        return PolicySpec(policy, None, config.get("env"), env_kwargs, spec)
     law = law_from_spec(spec)
     if held:
         return PolicySpec(None, law, None, {}, spec)

@@ -7,8 +7,9 @@ arguments; ``DIR/<env>/vecnormalize.pkl`` or, for a checkpoint
 normalisation statistics), or shipped (``models/``) with, next to it:
 
 - ``NAME.config.json`` (or ``config.json`` in ``DIR`` or its parent, the run folder of a
-  checkpoint): the training configuration, whose ``"algo"`` names the algorithm and
-  ``"env_kwargs"`` the env arguments it was trained with;
+  checkpoint): the training configuration, whose ``"algo"`` names the algorithm,
+  ``"env_kwargs"`` the env arguments it was trained with and ``"eval_env_kwargs"``, if
+  any, those its evaluations flew instead (a finer bead count than training's);
 - ``NAME.vecnormalize.pkl`` (``rl_model_vecnormalize_<steps>_steps.pkl`` for a checkpoint,
   or ``vecnormalize.pkl`` in ``DIR``): SB3 ``VecNormalize`` statistics; observations are
   normalised with them before ``predict``.
@@ -54,6 +55,8 @@ def zoo_run_config(path: Path) -> tuple[dict[str, Any], Path | None] | None:
     hyperparams = yaml.unsafe_load((saved[0] / "config.yml").read_text()) or {}
     env_kwargs = hyperparams.get("env_kwargs") or args.get("env_kwargs") or {}
     config = {"algo": args["algo"], "env": args["env"], "env_kwargs": dict(env_kwargs), "seed": args.get("seed")}
+    if args.get("eval_env_kwargs"):  # the run's evaluations flew these (the Zoo's --eval-env-kwargs)
+        config["eval_env_kwargs"] = dict(args["eval_env_kwargs"])
     return config, saved[0]
 
 

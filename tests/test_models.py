@@ -38,7 +38,8 @@ def test_a_shipped_model_repeats_its_best_training_evaluation(name):
     n = 5  # the first scenarios of the validation set, enough to catch a wrong statistic
     out = evaluate(str(MODELS / f"{name}.zip"), "validation", first=n)
     assert out["env_id"] == config["env"]
-    assert out["env_kwargs"]["n_beads"] == config["env_kwargs"]["n_beads"]
+    evaluated = config.get("eval_env_kwargs") or config["env_kwargs"]  # the Zoo's --eval-env-kwargs replace them
+    assert out["env_kwargs"]["n_beads"] == evaluated["n_beads"]
     assert [e["scenario"]["drop_speed_fps"] for e in out["episodes"]] == [
         s["drop_speed_fps"] for s in record["scenarios"][:n]]
     # torch's CPU kernels round differently on another processor, and the closed loop carries

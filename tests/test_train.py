@@ -369,3 +369,19 @@ def test_evaluations_fly_the_full_flight_whatever_the_training_env_used(tmp_path
     out = evaluate("taper:distribution", scenarios, env_id="TetherReelResidualRandom-v1", env_kwargs=kwargs)
     assert out["env_kwargs"]["n_beads"] == 10 and not set(out["env_kwargs"]) & {"tail_beads", "design_point_fraction"}
 
+
+@pytest.mark.slow
+def test_a_run_trained_coarse_and_evaluated_fine_is_flown_fine_by_the_evaluation(tmp_path):
+    """``--env-kwargs n_beads:6 --eval-env-kwargs n_beads:10``: agents.evaluate flies 10 beads, the run's J."""
+    out = train(["--algo", "ppo", "-n", "128", "--env", "TetherReelResidual-v1", "--env-kwargs", "n_beads:6",
+                 "--eval-env-kwargs", "n_beads:10", "--hyperparams", *TINY["ppo"], "--eval-freq", "128",
+                 "--eval-episodes", "1", "-f", str(tmp_path)])
+    assert out.returncode == 0, out.stderr[-3000:]
+    from agents.evaluate import evaluate
+
+    run = tmp_path / "ppo" / RUN
+    record = json.loads((run / "evaluations.json").read_text())
+    result = evaluate(str(run / "best_model.zip"), "design_point")
+    assert result["env_kwargs"]["n_beads"] == 10 and record["scenarios"][0]["n_beads"] == 10
+    assert result["summary"]["objective_J"]["mean"] == pytest.approx(
+        record["evaluations"][0]["objective_J"][0], rel=1e-9)
