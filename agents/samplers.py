@@ -6,7 +6,12 @@ SB3's ``log_std_init = 0``, a spread of one on actions in [-1, 1]. On this packa
 such noise is a brake slammed on and off every control interval (a rate limit that
 jumps by 250 ft/s), so a study would rank hyperparameters by how they survive it. The
 Zoo samples neither the initial spread nor state-dependent exploration (gSDE, SB3's
-``use_sde``), which draws noise that varies smoothly with the state. :func:`sample_ppo_params`
+``use_sde``), which draws noise that varies smoothly with the state. How small the spread
+must be was measured: the distribution-wide taper flown through the rate set-point on 20
+validation scenarios, with Gaussian noise of spread 0, 0.005, 0.02, 0.05 and 0.2 added to
+its actions, has mean J 0.29, 0.29, 0.52, 7.0 and 4.7e6 (25 beads). The initial
+``log_std_init`` is drawn from [-5, -1] (spreads 0.007-0.37; the residual's hand-tuned
+-1.5 inside). :func:`sample_ppo_params`
 is the Zoo's space with those two added and the minibatch kept to at least 32 samples
 and rollouts to at least 256 steps (an episode is 40-90 control steps), converted to
 SB3's arguments by the Zoo's own ``convert_onpolicy_params``.
@@ -34,7 +39,7 @@ def sample_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: 
         "net_arch": trial.suggest_categorical("net_arch", ["tiny", "small", "medium"]),
         "activation_fn": trial.suggest_categorical("activation_fn", ["tanh", "relu"]),
     }
-    log_std_init = trial.suggest_float("log_std_init", -4.0, 0.0)
+    log_std_init = trial.suggest_float("log_std_init", -5.0, -1.0)
     use_sde = trial.suggest_categorical("use_sde", [False, True])
     for name in ("n_steps", "batch_size"):
         trial.set_user_attr(name, 2 ** sampled[f"{name}_pow"])

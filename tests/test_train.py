@@ -293,7 +293,7 @@ def test_an_optuna_study_from_two_processes_shares_one_journal(tmp_path):
     # the objective is minus the mean J on the validation scenarios (here the design point), each trial's own
     assert all(-1.0 < t.value < 0.0 for t in trials)
     # the trials drew from the package's space (agents.samplers): the initial action spread is one of its parameters
-    assert all(-4.0 <= t.params["log_std_init"] <= 0.0 for t in trials)
+    assert all(-5.0 <= t.params["log_std_init"] <= -1.0 for t in trials)
 
 
 def test_the_ppo_search_space_adds_the_action_spread_and_gsde_to_the_zoo_s():
@@ -306,7 +306,7 @@ def test_the_ppo_search_space_adds_the_action_spread_and_gsde_to_the_zoo_s():
     zoo_table = dict(hyperparams_opt.HYPERPARAMS_SAMPLER)
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3))
     drawn = [sample_ppo_params(study.ask(), 1, 1, {}) for _ in range(40)]
-    assert all(-4.0 <= h["policy_kwargs"]["log_std_init"] <= 0.0 for h in drawn)
+    assert all(-5.0 <= h["policy_kwargs"]["log_std_init"] <= -1.0 for h in drawn)
     assert {h["use_sde"] for h in drawn} == {False, True}
     assert all(("sde_sample_freq" in h) == h["use_sde"] for h in drawn)
     assert all(32 <= h["batch_size"] <= 512 and 256 <= h["n_steps"] <= 4096 for h in drawn)
