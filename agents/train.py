@@ -19,6 +19,8 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
   (:class:`tether_env.wrappers.ObjectiveReturn`): the Zoo's ``best_model.zip`` is the one
   with the lowest mean J on them, and an ``--optimize`` study's objective is minus that
   mean J;
+- ``best_model.vecnormalize.pkl``: the normalisation statistics ``best_model.zip`` was
+  evaluated with (:mod:`agents.trained` loads them with it);
 - ``evaluations.json``: each evaluation's J per scenario, beside the fixed laws'
   (:data:`BASELINES`, flown once as passive laws) and the win rate against each
   (:class:`agents.callbacks.ObjectiveRecord`), and J of the training episodes in TensorBoard;
@@ -142,7 +144,7 @@ def checkpoint_sibling(checkpoint: Path, kind: str) -> Path:
 def _manager_class() -> type:
     """:class:`TetherExperimentManager`, defined on first use: the Zoo is an optional extra."""
     from rl_zoo3.exp_manager import ExperimentManager
-    from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
 
     from tether_env.sb3 import TetherReelVecEnv
@@ -155,6 +157,25 @@ def _manager_class() -> type:
         def _on_step(self) -> bool:
             with holding_interrupts():
                 return super()._on_step()
+
+    class BestStatistics(BaseCallback):
+        """The normalisation statistics of each new best model, ``best_model.vecnormalize.pkl`` beside it.
+
+        The Zoo saves them to ``<env>/vecnormalize.pkl``, which the final model's overwrite
+        at the end of the run: ``best_model.zip`` would be flown with other statistics than
+        its evaluation's.
+        """
+
+        def __init__(self, folder: Path) -> None:
+            super().__init__()
+            self.folder = folder
+
+        def _on_step(self) -> bool:
+            venv = self.model.get_vec_normalize_env()
+            if venv is not None:
+                with holding_interrupts():
+                    venv.save(str(self.folder / "best_model.vecnormalize.pkl"))
+            return True
 
     class TetherExperimentManager(ExperimentManager):
         """The Zoo's ``ExperimentManager`` with this package's envs, evaluation and checkpoints (module docstring).
@@ -230,6 +251,8 @@ def _manager_class() -> type:
                     record = ObjectiveRecord(Path(self.save_path), self.env_name.gym_id, self.eval_env_kwargs,
                                              BASELINES, resume_steps=steps)
                     callback.callback, record.parent = record, callback
+                    callback.callback_on_new_best = BestStatistics(Path(self.save_path))
+                    callback.callback_on_new_best.parent = callback
                     if steps is not None:
                         keep_evaluations(callback, Path(self.save_path) / "evaluations.npz", steps)
             self.callbacks.append(EpisodeObjectiveLogger())

@@ -2,7 +2,8 @@
 
 A model ``DIR/NAME.zip`` is either in a run folder of ``python train.py`` (the RL Zoo's
 layout: ``DIR/<env>/args.yml`` and ``config.yml`` say the algorithm, the env and its
-arguments; ``DIR/<env>/vecnormalize.pkl`` or, for a checkpoint
+arguments; ``DIR/best_model.vecnormalize.pkl`` for ``best_model.zip``,
+``DIR/<env>/vecnormalize.pkl`` for the final model or, for a checkpoint
 ``rl_model_<steps>_steps.zip``, ``rl_model_vecnormalize_<steps>_steps.pkl`` hold the
 normalisation statistics), or shipped (``models/``) with, next to it:
 

@@ -385,3 +385,27 @@ def test_a_run_trained_coarse_and_evaluated_fine_is_flown_fine_by_the_evaluation
     assert result["env_kwargs"]["n_beads"] == 10 and record["scenarios"][0]["n_beads"] == 10
     assert result["summary"]["objective_J"]["mean"] == pytest.approx(
         record["evaluations"][0]["objective_J"][0], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_the_best_model_is_flown_with_the_statistics_it_was_evaluated_with(tmp_path):
+    """``best_model.vecnormalize.pkl`` holds the statistics of the best evaluation's step, not the final ones."""
+    import pickle
+
+    from agents.evaluate import evaluate
+
+    out = train(["--algo", "ppo", "-n", "320", *SMALL_ENV, "--hyperparams", *TINY["ppo"], "--eval-freq", "64",
+                 "--eval-episodes", "1", "-f", str(tmp_path), "--seed", "2"])  # seed 2: the best is the first of five
+    assert out.returncode == 0, out.stderr[-3000:]
+    run = tmp_path / "ppo" / RUN
+    record = json.loads((run / "evaluations.json").read_text())
+    best = min(record["evaluations"], key=lambda e: e["objective_J_mean"])
+    with (run / "best_model.vecnormalize.pkl").open("rb") as f:
+        best_stats = pickle.load(f)
+    with (run / "TetherReelResidual-v1" / "vecnormalize.pkl").open("rb") as f:
+        final_stats = pickle.load(f)
+    # the observations seen up to the best evaluation (and the first reset's), and up to the end
+    assert best_stats.obs_rms.count == pytest.approx(best["timesteps"] + 1, abs=1e-3)
+    assert final_stats.obs_rms.count == pytest.approx(record["evaluations"][-1]["timesteps"] + 1, abs=1e-3)
+    result = evaluate(str(run / "best_model.zip"), "design_point")
+    assert result["summary"]["objective_J"]["mean"] == pytest.approx(best["objective_J"][0], rel=1e-9)
