@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -136,6 +137,11 @@ def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, 
         raise ValueError(f"could not load {path} with any of {names}: {'; '.join(errors)}")
     normalization = None
     stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl", folder)
+    if zoo is not None and path.name == "best_model.zip" and stats_path is not None \
+            and stats_path.name != "best_model.vecnormalize.pkl":
+        warnings.warn(f"{path} has no best_model.vecnormalize.pkl beside it (a run from before it was kept, or "
+                      f"the Zoo's own): flown with {stats_path}, the final statistics, not its evaluation's",
+                      stacklevel=2)
     if stats_path is not None:
         with stats_path.open("rb") as f:
             normalization = pickle.load(f)  # SB3's VecNormalize, pickled without its env

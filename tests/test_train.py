@@ -409,3 +409,6 @@ def test_the_best_model_is_flown_with_the_statistics_it_was_evaluated_with(tmp_p
     assert final_stats.obs_rms.count == pytest.approx(record["evaluations"][-1]["timesteps"] + 1, abs=1e-3)
     result = evaluate(str(run / "best_model.zip"), "design_point")
     assert result["summary"]["objective_J"]["mean"] == pytest.approx(best["objective_J"][0], rel=1e-9)
+    (run / "best_model.vecnormalize.pkl").unlink()  # a run from before they were kept: said, not silent
+    with pytest.warns(UserWarning, match="final statistics"):
+        evaluate(str(run / "best_model.zip"), "design_point")
