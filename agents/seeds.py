@@ -8,8 +8,9 @@ Every flag this command does not know goes to ``python train.py`` (``--algo ppo 
 folder ``DIR/NAME/seed_S/<algo>/<env>_1``), the seeds spread over a local pool of ``--jobs``
 processes or a Ray cluster (:mod:`agents.pool`; on a cluster the run folders are written
 on the nodes, so ``DIR`` should be a shared file system). Locally each run gets an equal
-share of the cores' threads (the physics' and torch's). A seed whose run folder exists
-is not trained again, so a stopped study picks up where it was.
+share of the cores' threads (the physics' and torch's). A seed whose run reached its
+steps is not trained again, and one that was stopped goes on from its last checkpoint
+(``--save-freq`` sets how often they are written), so a stopped study picks up where it was.
 
 Then the runs are aggregated (``--aggregate-only`` does only that): each seed's kept
 model is its evaluation with the lowest mean J on the evaluation scenarios (the first
@@ -28,6 +29,7 @@ import argparse
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from collections.abc import Callable, Sequence
@@ -43,28 +45,61 @@ BOOTSTRAP_REPS = 2000
 """Bootstrap resamples of the intervals."""
 
 
-def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int = 0) -> str:
-    """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) unless its run exists; its run folder.
+def run_progress(run: Path) -> tuple[int, int, Path | None]:
+    """A run folder's steps to train (:func:`agents.train.run_steps`), steps reached and last checkpoint (or None)."""
+    from .train import run_steps
 
-    ``threads`` > 0 caps the compiled physics' and torch's threads of the run, so that seeds
-    trained side by side do not oversubscribe the cores.
+    (config,) = run.glob("*/config.yml")
+    target = run_steps(config.parent)
+    checkpoints = sorted(run.glob("rl_model_*_steps.zip"), key=lambda c: int(c.name.split("_")[2]))
+    if not checkpoints:
+        return target, 0, None
+    return target, int(checkpoints[-1].name.split("_")[2]), checkpoints[-1]
+
+
+def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int = 0) -> str:
+    """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) to its steps; its run folder.
+
+    A run that reached its steps is not trained again. A run stopped before them (Ctrl-C,
+    SIGTERM, a machine that went away) goes on from its last checkpoint
+    (``train.py --resume``, which keeps its evaluations); one stopped before its first
+    checkpoint starts again. ``threads`` > 0 caps the compiled physics' and torch's threads
+    of the run, so that seeds trained side by side do not oversubscribe the cores.
     """
+    runs = sorted(p.parent.parent for p in Path(folder).glob("*/*/*/config.yml"))
+    if len(runs) > 1:
+        raise RuntimeError(f"seed {seed}: expected one run in {folder}, found {len(runs)}")
+    cmd = [sys.executable, str(ROOT / "train.py"), *train_flags, "--seed", str(seed), "-f", folder]
+    if runs:
+        target, reached, checkpoint = run_progress(runs[0])
+        if reached >= target:
+            return str(runs[0])
+        if checkpoint is None:
+            shutil.rmtree(runs[0])
+        else:
+            cmd = [sys.executable, str(ROOT / "train.py"), "--resume", str(checkpoint), "-n", str(target)]
+    env = dict(os.environ)
+    if threads > 0:
+        env["NUMBA_NUM_THREADS"] = str(threads)
+        if "--num-threads" not in train_flags:
+            cmd += ["--num-threads", str(threads)]
+    out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
+    with (Path(folder) / "train.log").open("a") as log:
+        log.write(out.stdout + out.stderr)
+    if out.returncode != 0:
+        raise RuntimeError(f"seed {seed} failed ({out.returncode}); see {folder}/train.log:\n{out.stderr[-2000:]}")
+    run = evaluated_run(folder)
+    if run is None:
+        raise RuntimeError(f"seed {seed}: no run with evaluations in {folder}")
+    return str(run)
+
+
+def evaluated_run(folder: str | Path) -> Path | None:
+    """The run folder under a seed's folder that has evaluations (None: none); ``RuntimeError`` if several."""
     runs = sorted(Path(folder).glob("*/*/evaluations.json"))
-    if not runs:
-        cmd = [sys.executable, str(ROOT / "train.py"), *train_flags, "--seed", str(seed), "-f", folder]
-        env = dict(os.environ)
-        if threads > 0:
-            env["NUMBA_NUM_THREADS"] = str(threads)
-            if "--num-threads" not in train_flags:
-                cmd += ["--num-threads", str(threads)]
-        out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
-        (Path(folder) / "train.log").write_text(out.stdout + out.stderr)
-        if out.returncode != 0:
-            raise RuntimeError(f"seed {seed} failed ({out.returncode}); see {folder}/train.log:\n{out.stderr[-2000:]}")
-        runs = sorted(Path(folder).glob("*/*/evaluations.json"))
-    if len(runs) != 1:
-        raise RuntimeError(f"seed {seed}: expected one run with evaluations in {folder}, found {len(runs)}")
-    return str(runs[0].parent)
+    if len(runs) > 1:
+        raise RuntimeError(f"expected one run with evaluations in {folder}, found {len(runs)}")
+    return runs[0].parent if runs else None
 
 
 def seed_number(path: Path) -> int:
@@ -178,8 +213,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for folder in folders:
         Path(folder).mkdir(parents=True, exist_ok=True)
     if args.aggregate_only:
-        runs = [Path(train_seed([], s, f)) if list(Path(f).glob("*/*/evaluations.json")) else None
-                for s, f in zip(args.seeds, folders, strict=True)]
+        runs = [evaluated_run(f) for f in folders]
         if any(r is None for r in runs):
             raise SystemExit(f"--aggregate-only: no run yet for seeds "
                              f"{[s for s, r in zip(args.seeds, runs, strict=True) if r is None]}")

@@ -27,7 +27,7 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
 - checkpoints (``rl_model_<steps>_steps.zip``) carry the normalisation statistics and the
   replay buffer, are written whole even when Ctrl-C or SIGTERM lands during the write, and
   a stopped run writes one last checkpoint and exits with status 130;
-- ``--resume CHECKPOINT`` continues a run in its own folder to ``-n`` steps, with its
+- ``--resume CHECKPOINT [-n STEPS] [--num-threads N]`` continues a run in its own folder to ``-n`` steps, with its
   configuration, statistics, replay buffer and evaluation history;
 - ``--optimize`` trials of PPO draw from :func:`agents.samplers.sample_ppo_params`: the
   Zoo's space with the initial action spread and gSDE added.
@@ -323,6 +323,14 @@ def experiment(algo: str = "ppo", env_id: str = DEFAULT_ENV, *, log_folder: str 
                          seed=seed, device=device, **kwargs)
 
 
+def run_steps(env_folder: Path) -> int:
+    """The steps a run was asked to train: its ``-n`` (``<env>/args.yml``), else its file's ``n_timesteps``."""
+    args = yaml.unsafe_load((env_folder / "args.yml").read_text())
+    if int(args.get("n_timesteps") or -1) > 0:
+        return int(args["n_timesteps"])
+    return int(yaml.unsafe_load((env_folder / "config.yml").read_text())["n_timesteps"])
+
+
 def resume_arguments(checkpoint: Path, n_timesteps: int | None) -> list[str]:
     """The Zoo flags of the run a checkpoint belongs to (its saved ``args.yml`` and ``config.yml``)."""
     run = checkpoint.parent
@@ -331,12 +339,14 @@ def resume_arguments(checkpoint: Path, n_timesteps: int | None) -> list[str]:
         raise SystemExit(f"--resume: {checkpoint} is not a checkpoint of a run folder (with <env>/args.yml)")
     args = yaml.unsafe_load((saved[0] / "args.yml").read_text())  # the Zoo writes an OrderedDict
     config = yaml.unsafe_load((saved[0] / "config.yml").read_text())
+    if n_timesteps is None:
+        n_timesteps = run_steps(saved[0])
     out = ["--algo", args["algo"], "--env", args["env"], "--seed", str(args["seed"]), "--device", str(args["device"]),
            "-f", str(args["log_folder"]), "--eval-freq", str(args["eval_freq"]),
            "--eval-episodes", str(args["eval_episodes"]), "--save-freq", str(args["save_freq"]),
            "--vec-env", args["vec_env"], "--conf-file", str(args["conf_file"]),
            "--gym-packages", *args["gym_packages"],
-           "-n", str(n_timesteps if n_timesteps is not None else config["n_timesteps"])]
+           "-n", str(n_timesteps)]
     out += ["--hyperparams", *(f"{k}:{v!r}" for k, v in config.items())]  # the run's resolved hyperparameters
     if args.get("env_kwargs"):
         out += ["--env-kwargs", *(f"{k}:{v!r}" for k, v in args["env_kwargs"].items())]
@@ -351,6 +361,7 @@ def zoo_arguments(argv: Sequence[str]) -> tuple[list[str], Path | None]:
     parser.add_argument("--algo", default="ppo")
     parser.add_argument("--resume", type=Path, default=None)
     parser.add_argument("-n", "--n-timesteps", type=int, default=None)
+    parser.add_argument("--num-threads", type=int, default=None)
     known, _ = parser.parse_known_args(argv)
     rest = [a for a in argv if not (a == "--resume" or (known.resume is not None and a == str(known.resume)))]
     if known.resume is not None:
@@ -358,7 +369,8 @@ def zoo_arguments(argv: Sequence[str]) -> tuple[list[str], Path | None]:
             raise SystemExit("--resume and -i/--trained-agent exclude each other: --resume continues a run in its "
                              "folder, -i starts a new run from a trained model")
         resume = known.resume.resolve()
-        return resume_arguments(resume, known.n_timesteps), resume
+        threads = [] if known.num_threads is None else ["--num-threads", str(known.num_threads)]  # this machine's
+        return resume_arguments(resume, known.n_timesteps) + threads, resume
     defaults = [x for flag, value in DEFAULTS.items() for x in (flag, value)]
     return ["--conf-file", str(HYPERPARAMS_DIR / f"{known.algo}.yml"), *defaults, *rest], None
 

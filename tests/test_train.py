@@ -412,3 +412,38 @@ def test_the_best_model_is_flown_with_the_statistics_it_was_evaluated_with(tmp_p
     (run / "best_model.vecnormalize.pkl").unlink()  # a run from before they were kept: said, not silent
     with pytest.warns(UserWarning, match="final statistics"):
         evaluate(str(run / "best_model.zip"), "design_point")
+
+
+@pytest.mark.slow
+def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_starts_again(tmp_path):
+    from agents.seeds import main, run_progress
+
+    flags = ["--algo", "ppo", "-n", "192", "--env", "TetherReelResidual-v1", "--env-kwargs", "n_beads:10",
+             "--hyperparams", *TINY["ppo"], "--eval-freq", "64", "--eval-episodes", "1", "--save-freq", "64"]
+    assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--jobs", "1", *flags]) == 0
+    runs = [tmp_path / "tiny" / f"seed_{s}" / "ppo" / RUN for s in (0, 1)]
+    whole = (runs[0] / "evaluations.json").read_text()
+    for late in runs[0].glob("rl_model_*192_steps*"):  # seed 0 as if stopped after its 128-step checkpoint
+        late.unlink()
+    for checkpoint in runs[1].glob("rl_model_*"):  # seed 1 as if stopped before its first checkpoint
+        checkpoint.unlink()
+    assert run_progress(runs[0])[1:] == (128, runs[0] / "rl_model_128_steps.zip")
+    assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--jobs", "1", *flags]) == 0
+    assert [run_progress(run)[:2] for run in runs] == [(192, 192), (192, 192)]
+    record = json.loads((runs[0] / "evaluations.json").read_text())
+    assert [e["timesteps"] for e in record["evaluations"]] == [64, 128, 192]  # the first two kept, the last again
+    assert record["evaluations"][:2] == json.loads(whole)["evaluations"][:2]
+    assert (tmp_path / "tiny" / "seed_1" / "ppo").is_dir() and not (tmp_path / "tiny" / "seed_1" / "ppo" /
+                                                                    "TetherReelResidual-v1_2").exists()
+
+
+def test_a_run_s_steps_are_its_command_line_s_before_its_hyperparameters(tmp_path):
+    import yaml
+
+    from agents.train import run_steps
+
+    (tmp_path / "config.yml").write_text(yaml.dump({"n_timesteps": 50000}))
+    (tmp_path / "args.yml").write_text(yaml.dump({"n_timesteps": 192}))
+    assert run_steps(tmp_path) == 192  # -n 192 over the file's 50000: what --resume without -n goes on to
+    (tmp_path / "args.yml").write_text(yaml.dump({"n_timesteps": -1}))
+    assert run_steps(tmp_path) == 50000
