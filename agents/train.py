@@ -27,8 +27,9 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
 - checkpoints (``rl_model_<steps>_steps.zip``) carry the normalisation statistics and the
   replay buffer, are written whole even when Ctrl-C or SIGTERM lands during the write, and
   a stopped run writes one last checkpoint and exits with status 130;
-- ``--resume CHECKPOINT [-n STEPS] [--num-threads N]`` continues a run in its own folder to ``-n`` steps, with its
-  configuration, statistics, replay buffer and evaluation history;
+- ``--resume CHECKPOINT [-n STEPS] [--num-threads N]`` continues a run in its own folder
+  to ``-n`` steps (by default its own), with its configuration, evaluation env arguments,
+  statistics, replay buffer and evaluation history;
 - ``--optimize`` trials of PPO draw from :func:`agents.samplers.sample_ppo_params`: the
   Zoo's space with the initial action spread and gSDE added.
 """
@@ -350,6 +351,8 @@ def resume_arguments(checkpoint: Path, n_timesteps: int | None) -> list[str]:
     out += ["--hyperparams", *(f"{k}:{v!r}" for k, v in config.items())]  # the run's resolved hyperparameters
     if args.get("env_kwargs"):
         out += ["--env-kwargs", *(f"{k}:{v!r}" for k, v in args["env_kwargs"].items())]
+    if args.get("eval_env_kwargs"):
+        out += ["--eval-env-kwargs", *(f"{k}:{v!r}" for k, v in args["eval_env_kwargs"].items())]
     if args.get("tensorboard_log"):
         out += ["-tb", str(args["tensorboard_log"])]
     return out

@@ -419,7 +419,8 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     from agents.seeds import main, run_progress
 
     flags = ["--algo", "ppo", "-n", "192", "--env", "TetherReelResidual-v1", "--env-kwargs", "n_beads:10",
-             "--hyperparams", *TINY["ppo"], "--eval-freq", "64", "--eval-episodes", "1", "--save-freq", "64"]
+             "--eval-env-kwargs", "n_beads:12", "--hyperparams", *TINY["ppo"], "--eval-freq", "64",
+             "--eval-episodes", "1", "--save-freq", "64"]
     assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--jobs", "1", *flags]) == 0
     runs = [tmp_path / "tiny" / f"seed_{s}" / "ppo" / RUN for s in (0, 1)]
     whole = (runs[0] / "evaluations.json").read_text()
@@ -433,6 +434,10 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     record = json.loads((runs[0] / "evaluations.json").read_text())
     assert [e["timesteps"] for e in record["evaluations"]] == [64, 128, 192]  # the first two kept, the last again
     assert record["evaluations"][:2] == json.loads(whole)["evaluations"][:2]
+    import yaml
+
+    resumed = yaml.unsafe_load((runs[0] / "TetherReelResidual-v1" / "args.yml").read_text())
+    assert resumed["eval_env_kwargs"] == {"n_beads": 12} and resumed["env_kwargs"] == {"n_beads": 10}
     assert (tmp_path / "tiny" / "seed_1" / "ppo").is_dir() and not (tmp_path / "tiny" / "seed_1" / "ppo" /
                                                                     "TetherReelResidual-v1_2").exists()
 
