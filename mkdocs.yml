@@ -22,6 +22,7 @@ exclude_docs: |
   oracle/oracle.md
   report/report.md
   convergence/convergence_*.md
+  studies/rate_25beads.md
 
 validation:
   omitted_files: warn
