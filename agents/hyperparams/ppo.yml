@@ -21,5 +21,19 @@ TetherReelResidualRandom-v1: &residual
 TetherReelResidual-v1:       # the design point only
   <<: *residual
   n_timesteps: 50000
+TetherReelRateRandom-v1:     # trial 30 of the rate_25beads study (docs/training.md), mean J 12.7 at 100k steps
+  <<: *residual
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.9961539098583856
+  gae_lambda: 0.9861521512753325
+  learning_rate: 0.00018538489097348734
+  ent_coef: 1.0460101973166031e-07
+  clip_range: 0.2
+  max_grad_norm: 0.43341094761317234
+  policy_kwargs:
+    net_arch: [64, 64]       # the study's "small", tanh (SB3's default activation)
+    log_std_init: -1.9853850960780077
 default:
   <<: *residual
