@@ -179,7 +179,8 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
         from .trained import load_trained
 
         policy, config = load_trained(spec)
-        env_kwargs = config.get("eval_env_kwargs") or config.get("env_kwargs", {})  # the Zoo's: one replaces the other
+        # the Zoo's --eval-env-kwargs replace the training's, not add to them
+        env_kwargs = dict(config.get("eval_env_kwargs") or config.get("env_kwargs", {}))
         return PolicySpec(policy, None, config.get("env"), env_kwargs, spec)
     law = law_from_spec(spec)
     if held:

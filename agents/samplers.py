@@ -13,7 +13,7 @@ its actions, has mean J 0.29, 0.29, 0.52, 7.0 and 4.7e6 (25 beads). The initial
 ``log_std_init`` is drawn from [-5, -1] (spreads 0.007-0.37; the residual's hand-tuned
 -1.5 inside). :func:`sample_ppo_params`
 is the Zoo's space with those two added and the minibatch kept to at least 32 samples
-and rollouts to at least 256 steps (an episode is 40-90 control steps), converted to
+and rollouts to at least 256 steps (an episode is 40-160 control steps), converted to
 SB3's arguments by the Zoo's own ``convert_onpolicy_params``.
 """
 
