@@ -47,14 +47,14 @@ BOOTSTRAP_REPS = 2000
 
 def run_progress(run: Path) -> tuple[int, int, Path | None]:
     """A run folder's steps to train (:func:`agents.train.run_steps`), steps reached and last checkpoint (or None)."""
-    from .train import run_steps
+    from .train import checkpoint_steps, run_steps
 
     (config,) = run.glob("*/config.yml")
     target = run_steps(config.parent)
-    checkpoints = sorted(run.glob("rl_model_*_steps.zip"), key=lambda c: int(c.name.split("_")[2]))
+    checkpoints = sorted(run.glob("rl_model_*_steps.zip"), key=checkpoint_steps)
     if not checkpoints:
         return target, 0, None
-    return target, int(checkpoints[-1].name.split("_")[2]), checkpoints[-1]
+    return target, checkpoint_steps(checkpoints[-1]), checkpoints[-1]
 
 
 def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int = 0) -> str:
