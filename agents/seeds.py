@@ -18,7 +18,7 @@ model is its evaluation with the lowest mean J on the evaluation scenarios (the 
 of them is a row of a seeds-by-scenarios score matrix. ``DIR/NAME/seeds.json`` and the
 printed table give, over the seeds, the mean and the interquartile mean (IQM) of J with
 95 % stratified-bootstrap intervals (``rliable``), the median and worst seed's mean J, each
-seed's figure, and the fixed laws' mean J on the same scenarios. These are validation
+seed's figure, and the fixed laws' mean and IQM of J on the same scenarios. These are validation
 figures, for choosing among configurations; the sealed test set is flown only for final
 figures (:mod:`agents.evaluate`).
 """
@@ -159,6 +159,8 @@ def interval_estimates(scores: np.ndarray, seed: int = 0) -> dict[str, dict[str,
 
 def aggregate(runs: Sequence[Path], seeds: Sequence[int]) -> dict[str, Any]:
     """The figures of ``seeds.json`` (module docstring) from each seed's run folder."""
+    from rliable import metrics
+
     kept = [kept_evaluation(run) for run in runs]
     if any(k["scenarios"] != kept[0]["scenarios"] for k in kept):
         raise ValueError("the seeds were evaluated on different scenarios: they cannot be aggregated")
@@ -174,6 +176,8 @@ def aggregate(runs: Sequence[Path], seeds: Sequence[int]) -> dict[str, Any]:
         "median_seed_J_mean": float(np.median(per_seed)),
         "worst_seed_J_mean": float(per_seed.max()),
         "baselines_J_mean": {k: float(np.mean(v)) for k, v in kept[0]["baselines"].items()},
+        "baselines_J_iqm": {k: float(metrics.aggregate_iqm(np.array([v], dtype=float)))
+                            for k, v in kept[0]["baselines"].items()},
     }
 
 
@@ -187,7 +191,7 @@ def markdown(summary: dict[str, Any]) -> str:
              f"{summary['median_seed_J_mean']:.4g} | {summary['worst_seed_J_mean']:.4g} |", ""]
     lines += [f"- seed {p['seed']}: mean J {p['objective_J_mean']:.4g}, kept at {p['kept_at']} steps"
               for p in summary["per_seed"]]
-    lines += [f"- `{law}` on the same scenarios: mean J {value:.4g}"
+    lines += [f"- `{law}` on the same scenarios: mean J {value:.4g}, IQM {summary['baselines_J_iqm'][law]:.4g}"
               for law, value in summary["baselines_J_mean"].items()]
     return "\n".join(lines) + "\n"
 

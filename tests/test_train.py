@@ -350,6 +350,10 @@ def test_several_seeds_train_and_aggregate_in_one_command(tmp_path):
     j = summary["objective_J"]["mean"]
     assert j["value"] == pytest.approx(np.mean(means)) and j["low"] <= j["value"] <= j["high"]
     assert set(summary["baselines_J_mean"]) == {"llm:distribution", "lrm:distribution", "taper:distribution"}
+    from scipy.stats import trim_mean
+
+    taper = np.array(kept_evaluation(Path(summary["runs"][0]))["baselines"]["taper:distribution"])
+    assert summary["baselines_J_iqm"]["taper:distribution"] == pytest.approx(float(trim_mean(taper, 0.25)))
     # a second call trains nothing: the runs are there
     runs = sorted(tmp_path.glob("tiny/seed_*/ppo/*"))
     assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--aggregate-only"]) == 0
