@@ -35,5 +35,12 @@ TetherReelRateRandom-v1:     # trial 30 of the rate_25beads study (docs/training
   policy_kwargs:
     net_arch: [64, 64]       # the study's "small", tanh (SB3's default activation)
     log_std_init: -1.9853850960780077
+TetherReelRandom-v1:         # the brake force from scratch, at a control interval fine enough for force control
+  <<: *residual
+  n_timesteps: 3000000       # an episode is 4,000-8,000 steps of 5 ms
+  n_envs: 8                  # batched: at 5 ms a step is mostly overhead, which a batch shares
+  env_kwargs:
+    n_beads: 100
+    control_interval_s: 0.005
 default:
   <<: *residual
