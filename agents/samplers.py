@@ -15,22 +15,37 @@ its actions, has mean J 0.29, 0.29, 0.52, 7.0 and 4.7e6 (25 beads). The initial
 is the Zoo's space with those two added and the minibatch kept to at least 32 samples
 and rollouts to at least 256 steps (an episode is 40-160 control steps), converted to
 SB3's arguments by the Zoo's own ``convert_onpolicy_params``.
+
+The discount and GAE's lambda decay per control step, so their ranges are set for the
+env's control interval: ``1 - gamma`` in [1e-4, 0.03] and ``1 - lambda`` in [1e-4, 0.1] at
+0.1 s (discount horizons of 3.3-1000 s), both times ``control_interval_s / 0.1``, so the
+same horizons in seconds at any interval. At 5 ms a zone of 0.999-0.9999 would look only
+0.05-0.5 s ahead in a deployment of 5-20 s: a snatch at full length, thousands of steps
+after the force that caused it, would not reach the value of the early steps.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+REFERENCE_INTERVAL_S = 0.1
+"""Control interval [s] at which the discount ranges are the module docstring's."""
 
-def sample_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
-    """PPO hyperparameters for one Optuna ``trial`` (the Zoo's sampler signature; module docstring)."""
+
+def sample_ppo_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict,
+                      control_interval_s: float = REFERENCE_INTERVAL_S) -> dict[str, Any]:
+    """PPO hyperparameters for one Optuna ``trial`` (the Zoo's sampler signature; module docstring).
+
+    ``control_interval_s`` [s] scales the ranges of ``1 - gamma`` and ``1 - lambda``.
+    """
     from rl_zoo3.hyperparams_opt import convert_onpolicy_params
 
+    per_step = control_interval_s / REFERENCE_INTERVAL_S
     sampled = {
         "batch_size_pow": trial.suggest_int("batch_size_pow", 5, 9),  # 32-512
         "n_steps_pow": trial.suggest_int("n_steps_pow", 8, 12),  # 256-4096
-        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 1e-4, 0.03, log=True),
-        "one_minus_gae_lambda": trial.suggest_float("one_minus_gae_lambda", 1e-4, 0.1, log=True),
+        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 1e-4 * per_step, 0.03 * per_step, log=True),
+        "one_minus_gae_lambda": trial.suggest_float("one_minus_gae_lambda", 1e-4 * per_step, 0.1 * per_step, log=True),
         "learning_rate": trial.suggest_float("learning_rate", 1e-5, 2e-3, log=True),
         "ent_coef": trial.suggest_float("ent_coef", 1e-8, 0.1, log=True),
         "clip_range": trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3, 0.4]),

@@ -31,13 +31,16 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
   to ``-n`` steps (by default its own), with its configuration, evaluation env arguments,
   statistics, replay buffer and evaluation history;
 - ``--optimize`` trials of PPO draw from :func:`agents.samplers.sample_ppo_params`: the
-  Zoo's space with the initial action spread and gSDE added.
+  Zoo's space with the initial action spread and gSDE added, its discount ranges set for
+  the env's control interval.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
+import inspect
 import re
 import signal
 import sys
@@ -259,6 +262,17 @@ def _manager_class() -> type:
             self.callbacks.append(EpisodeObjectiveLogger())
 
         # studies
+        @property
+        def control_interval_s(self) -> float:
+            """The training env's control interval [s]: its arguments', else its id's, else the env's default."""
+            import gymnasium as gym
+
+            from tether_env.env import TetherReelEnv
+
+            default = inspect.signature(TetherReelEnv).parameters["control_interval_s"].default
+            registered = gym.spec(self.env_name.gym_id).kwargs
+            return float(self.env_kwargs.get("control_interval_s", registered.get("control_interval_s", default)))
+
         def objective(self, trial: Any) -> float:
             """The Zoo's trial, with this package's search space where it has one (:mod:`agents.samplers`)."""
             from rl_zoo3 import hyperparams_opt
@@ -266,8 +280,11 @@ def _manager_class() -> type:
             from .samplers import SAMPLERS
 
             zoo_sampler = hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo]
+            sampler = zoo_sampler
+            if self.algo in SAMPLERS:
+                sampler = functools.partial(SAMPLERS[self.algo], control_interval_s=self.control_interval_s)
             # The Zoo reads its samplers from this table at each trial; ours stands in for the trial.
-            hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo] = SAMPLERS.get(self.algo, zoo_sampler)
+            hyperparams_opt.HYPERPARAMS_SAMPLER[self.algo] = sampler
             try:
                 return super().objective(trial)
             finally:

@@ -311,8 +311,19 @@ def test_the_ppo_search_space_adds_the_action_spread_and_gsde_to_the_zoo_s():
     assert all(("sde_sample_freq" in h) == h["use_sde"] for h in drawn)
     assert all(32 <= h["batch_size"] <= 512 and 256 <= h["n_steps"] <= 4096 for h in drawn)
     assert all(0.97 <= h["gamma"] < 1.0 and "net_arch" in h["policy_kwargs"] for h in drawn)
-    _manager_class()
+    # at 5 ms the discount looks as many seconds ahead as at 0.1 s: 1 - gamma twenty times smaller
+    fine = [sample_ppo_params(optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=3)).ask(), 1, 1, {},
+                              control_interval_s=0.005)]
+    coarse = drawn[0]
+    assert 1.0 - fine[0]["gamma"] == pytest.approx((1.0 - coarse["gamma"]) / 20.0)
+    assert 1.0 - fine[0]["gae_lambda"] == pytest.approx((1.0 - coarse["gae_lambda"]) / 20.0)
+    manager_class = _manager_class()
     assert hyperparams_opt.HYPERPARAMS_SAMPLER == zoo_table  # the Zoo's table is swapped only during a trial
+    manager = manager_class.__new__(manager_class)  # the interval the manager hands the sampler
+    manager.env_name, manager.env_kwargs = type("Name", (), {"gym_id": "TetherReelRandom-v1"})(), {}
+    assert manager.control_interval_s == 0.1  # the env's default
+    manager.env_kwargs = {"control_interval_s": 0.005}
+    assert manager.control_interval_s == 0.005
 
 
 def test_an_interrupt_while_a_file_is_written_waits_until_it_is_complete():
