@@ -15,6 +15,7 @@ physical units with the env's own scales (``tether_env.env.SENSOR_SCALES``)::
 from __future__ import annotations
 
 import argparse
+import json
 
 import gymnasium as gym
 import numpy as np
@@ -47,12 +48,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--index", type=int, default=0, help="which scenario of the set")
     parser.add_argument("--n-beads", type=int, default=100)
     parser.add_argument("--every", type=int, default=5, help="print every N-th control step")
+    parser.add_argument("--env-kwargs", type=json.loads, default={},
+                        help='env arguments as JSON, over the policy\'s own, e.g. \'{"control_interval_s": 0.005}\'')
     args = parser.parse_args(argv)
     spec = make_policy(args.policy, held=args.held)
     env_id = args.env or spec.env_id
     if env_id is None:
         raise ValueError("--env is needed for a fixed law")
-    env = gym.make(env_id, **evaluation_kwargs({**spec.env_kwargs, "n_beads": args.n_beads}))
+    env = gym.make(env_id, **evaluation_kwargs({**spec.env_kwargs, **args.env_kwargs, "n_beads": args.n_beads}))
     policy = spec.policy if spec.policy is not None else LawPolicy(spec.law, env=env)
     scenario = scenario_set(args.scenarios, n_beads=args.n_beads)[args.index]
     obs, _ = env.reset(options={"scenario": scenario})
