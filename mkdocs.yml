@@ -23,6 +23,7 @@ exclude_docs: |
   report/report.md
   convergence/convergence_*.md
   studies/rate_25beads.md
+  studies/force_5ms.md
 
 validation:
   omitted_files: warn
