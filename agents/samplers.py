@@ -19,9 +19,10 @@ SB3's arguments by the Zoo's own ``convert_onpolicy_params``.
 The discount and GAE's lambda decay per control step, so their ranges are set for the
 env's control interval: ``1 - gamma`` in [1e-4, 0.03] and ``1 - lambda`` in [1e-4, 0.1] at
 0.1 s (discount horizons of 3.3-1000 s), both times ``control_interval_s / 0.1``, so the
-same horizons in seconds at any interval. At 5 ms a zone of 0.999-0.9999 would look only
-0.05-0.5 s ahead in a deployment of 5-20 s: a snatch at full length, thousands of steps
-after the force that caused it, would not reach the value of the early steps.
+same horizons in seconds at any interval (a horizon is ``interval / (1 - gamma)``). At 5 ms
+the 0.1 s ranges would give horizons of 0.17-50 s, 60 % of the draws under 5 s, in a
+deployment of 5-20 s: a snatch at full length, thousands of steps after the force that
+caused it, would not reach the value of the early steps.
 """
 
 from __future__ import annotations

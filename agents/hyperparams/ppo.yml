@@ -37,7 +37,7 @@ TetherReelRateRandom-v1:     # trial 30 of the rate_25beads study (docs/training
     log_std_init: -1.9853850960780077
 TetherReelRandom-v1:         # the brake force from scratch, at a control interval fine enough for force control
   <<: *residual
-  n_timesteps: 3000000       # an episode is 4,000-8,000 steps of 5 ms
+  n_timesteps: 3000000       # an episode is 2,000-8,000 steps of 5 ms
   n_envs: 8                  # batched: at 5 ms a step is mostly overhead, which a batch shares
   env_kwargs:
     n_beads: 100
