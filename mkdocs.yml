@@ -24,6 +24,7 @@ exclude_docs: |
   convergence/convergence_*.md
   studies/rate_25beads.md
   studies/force_5ms.md
+  studies/residual_25beads.md
 
 validation:
   omitted_files: warn

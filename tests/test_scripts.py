@@ -48,7 +48,7 @@ def test_enqueue_trial_adds_the_hand_tuned_entry_as_a_waiting_trial(tmp_path):
     assert study.direction == optuna.study.StudyDirection.MAXIMIZE
 
 
-def test_the_enqueued_entry_is_the_residuals_entry_of_ppo_yml():
+def test_the_enqueued_entry_is_the_hand_tuned_entry_of_ppo_yml():
     import yaml
     from rl_zoo3.hyperparams_opt import convert_onpolicy_params
 
@@ -56,10 +56,44 @@ def test_the_enqueued_entry_is_the_residuals_entry_of_ppo_yml():
     log_std_init, use_sde = hand_tuned.pop("log_std_init"), hand_tuned.pop("use_sde")
     sampled = convert_onpolicy_params(hand_tuned)
     entry = yaml.safe_load((SCRIPTS.parent / "agents" / "hyperparams" / "ppo.yml").read_text())
-    entry = entry["TetherReelResidualRandom-v1"]
+    entry = entry["hand-tuned"]
     for name in ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range"):
         assert sampled[name] == pytest.approx(entry[name]), name
     assert sampled["ent_coef"] == pytest.approx(entry["ent_coef"], abs=1e-8)
     assert sampled["max_grad_norm"] == entry.get("max_grad_norm", 0.5)  # SB3's default
     assert sampled["policy_kwargs"]["net_arch"]["pi"] == entry["policy_kwargs"]["net_arch"]
     assert log_std_init == entry["policy_kwargs"]["log_std_init"] and use_sde is entry.get("use_sde", False)
+
+
+def test_the_hyperparameter_entries_that_cite_a_study_trial_hold_its_parameters():
+    import re
+
+    import optuna
+    import yaml
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+    from rl_zoo3.hyperparams_opt import convert_onpolicy_params
+    from torch import nn
+
+    text = (SCRIPTS.parent / "agents" / "hyperparams" / "ppo.yml").read_text()
+    entries = yaml.safe_load(text)
+    cited = re.findall(r"^(\S+):.*# trial (\d+) of the (\w+) study", text, re.MULTILINE)
+    assert {env_id for env_id, _, _ in cited} >= {"TetherReelResidualRandom-v1", "TetherReelRateRandom-v1"}
+    for env_id, number, study_name in cited:
+        storage = JournalStorage(JournalFileBackend(str(SCRIPTS.parent / "docs" / "studies" / f"{study_name}.log")))
+        params = dict(optuna.load_study(study_name=study_name, storage=storage).trials[int(number)].params)
+        log_std_init, use_sde = params.pop("log_std_init"), params.pop("use_sde")
+        params.pop("sde_sample_freq", None)
+        expected, entry = convert_onpolicy_params(params), entries[env_id]
+        for name in ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "ent_coef",
+                     "clip_range", "max_grad_norm"):
+            assert entry[name] == pytest.approx(expected[name], rel=1e-12), (env_id, name)
+        policy_kwargs = entry["policy_kwargs"]
+        if isinstance(policy_kwargs, str):  # the Zoo's string form, evaluated with torch's nn as the Zoo does
+            policy_kwargs = eval(policy_kwargs, {"nn": nn})
+        net_arch = policy_kwargs["net_arch"]
+        policy_layers = net_arch["pi"] if isinstance(net_arch, dict) else net_arch
+        assert policy_layers == expected["policy_kwargs"]["net_arch"]["pi"], env_id
+        activation = policy_kwargs.get("activation_fn", nn.Tanh)  # SB3's default
+        assert activation is expected["policy_kwargs"]["activation_fn"], env_id
+        assert policy_kwargs["log_std_init"] == log_std_init and entry.get("use_sde", False) is use_sde, env_id
