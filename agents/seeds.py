@@ -57,13 +57,18 @@ def run_progress(run: Path) -> tuple[int, int, Path | None]:
     return target, checkpoint_steps(checkpoints[-1]), checkpoints[-1]
 
 
+class SeedStopped(RuntimeError):
+    """A seed's run was stopped (Ctrl-C or SIGTERM, status 130) after writing a checkpoint."""
+
+
 def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int = 0) -> str:
     """Train one seed (``python train.py FLAGS --seed S -f FOLDER``) to its steps; its run folder.
 
     A run that reached its steps is not trained again. A run stopped before them (Ctrl-C,
     SIGTERM, a machine that went away) goes on from its last checkpoint
     (``train.py --resume``, which keeps its evaluations); one stopped before its first
-    checkpoint starts again. ``threads`` > 0 caps the compiled physics' and torch's threads
+    checkpoint starts again; a run stopped now raises :class:`SeedStopped` (the command then
+    exits with status 130). ``threads`` > 0 caps the compiled physics' and torch's threads
     of the run, so that seeds trained side by side do not oversubscribe the cores.
     """
     runs = sorted(p.parent.parent for p in Path(folder).glob("*/*/*/config.yml"))
@@ -86,6 +91,8 @@ def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int 
     out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
     with (Path(folder) / "train.log").open("a") as log:
         log.write(out.stdout + out.stderr)
+    if out.returncode == 130:
+        raise SeedStopped(f"seed {seed} stopped with a checkpoint in {folder}; the same command goes on from it")
     if out.returncode != 0:
         raise RuntimeError(f"seed {seed} failed ({out.returncode}); see {folder}/train.log:\n{out.stderr[-2000:]}")
     run = evaluated_run(folder)
@@ -225,7 +232,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     else:
         threads = max(1, (os.cpu_count() or 1) // min(args.jobs, len(args.seeds))) if args.ray is None else 0
         tasks = [(train_flags, s, f, threads) for s, f in zip(args.seeds, folders, strict=True)]
-        paths = [Path(p) for p in run_tasks(train_seed, tasks, jobs=args.jobs, address=args.ray)]
+        try:
+            paths = [Path(p) for p in run_tasks(train_seed, tasks, jobs=args.jobs, address=args.ray)]
+        except SeedStopped as stopped:
+            print(stopped, file=sys.stderr)
+            return 130
     summary = aggregate(paths, args.seeds)
     summary["command"] = " ".join(["python -m agents.seeds", *(argv if argv is not None else sys.argv[1:])])
     (study / "seeds.json").write_text(json.dumps(summary, indent=1) + "\n")

@@ -457,6 +457,22 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
                                                                     "TetherReelResidual-v1_2").exists()
 
 
+def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it_resumes(tmp_path, monkeypatch,
+                                                                                         capsys):
+    from agents import seeds
+
+    def stopped_run(cmd, **kwargs):  # train.py's exit after Ctrl-C or SIGTERM, its checkpoint written
+        return subprocess.CompletedProcess(cmd, 130, stdout="", stderr="stopped at 64 steps; checkpoint ...\n")
+
+    monkeypatch.setattr(seeds.subprocess, "run", stopped_run)
+    (tmp_path / "seed_0").mkdir()
+    with pytest.raises(seeds.SeedStopped, match="the same command goes on from it"):
+        seeds.train_seed(["--algo", "ppo"], 0, str(tmp_path / "seed_0"))
+    assert seeds.main(["--seeds", "0", "--out", str(tmp_path), "--name", "s", "--jobs", "1", "--algo", "ppo"]) == 130
+    assert "seed 0 stopped with a checkpoint" in capsys.readouterr().err
+    assert not (tmp_path / "s" / "seeds.json").exists()  # nothing aggregated from a stopped seed
+
+
 def test_a_run_s_steps_are_its_command_line_s_before_its_hyperparameters(tmp_path):
     import yaml
 
