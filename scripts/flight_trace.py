@@ -2,11 +2,11 @@
 
 Flies a policy (a trained model, or a fixed law held through the model's interface with
 ``--held``) on one scenario of a set and prints, every ``--every`` control steps, the time,
-the line paid out, the pay-out rate, the command in the interface's units (a rate limit
-[ft/s] or a brake force [lbf]) and the tension at the reel, then the peak load and the
-mean and largest change of the command between steps. Each row is the state a command
-was chosen in. Observations are read back in
-physical units with the env's own scales (``tether_env.env.SENSOR_SCALES``)::
+the line paid out, the pay-out rate, the command in the interface's units (its
+``command``: a rate limit [ft/s], a brake force [lbf] or a scale on a law) and the
+tension at the reel, then the peak load and the mean and largest change of the command
+between steps. Each row is the state a command was chosen in. Observations are read back
+in physical units with the env's own scales (``tether_env.env.SENSOR_SCALES``)::
 
     python scripts/flight_trace.py --policy logs/.../best_model.zip --scenarios validation --index 4
     python scripts/flight_trace.py --policy taper:distribution --held --env TetherReelRateRandom-v1 --index 4
@@ -25,17 +25,9 @@ from agents.baselines import LawPolicy
 from agents.evaluate import evaluation_kwargs, make_policy, scenario_conditions
 from agents.scenarios import scenario_set
 from tether_env.env import SENSOR_SCALES
-from tether_env.interfaces import BrakeForce, RateSetpoint
 
-
-def command_units(interface: object, action: float) -> tuple[str, float]:
-    """The command of an action entry in the interface's units."""
-    u = 0.5 * (float(np.clip(action, -1.0, 1.0)) + 1.0)
-    if isinstance(interface, RateSetpoint):
-        return "limit [ft/s]", u * interface.rate_max_fps
-    if isinstance(interface, BrakeForce):
-        return "force [lbf]", u * interface.force_max_lbf
-    return "action", float(action)
+COMMAND_LABELS = {"brake_force": "force [lbf]", "rate_setpoint": "limit [ft/s]", "law_scale": "scale [-]"}
+"""The command column's heading for each interface (by name)."""
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -61,12 +53,12 @@ def main(argv: list[str] | None = None) -> None:
     obs, _ = env.reset(options={"scenario": scenario})
     interface = env.unwrapped.interface  # type: ignore[attr-defined]
     commands, step = [], 0
-    label = command_units(interface, 0.0)[0]
+    label = COMMAND_LABELS.get(interface.name, "command")
     print(f"{args.policy} on {args.scenarios}[{args.index}]: {scenario_conditions(scenario)}")
     print(f"{'t [s]':>7} {'paid out [ft]':>14} {'rate [ft/s]':>12} {label:>14} {'reel tension [lbf]':>19}")
     while True:
         action, _ = policy.predict(obs, deterministic=True)
-        commands.append(command_units(interface, float(np.ravel(action)[0]))[1])
+        commands.append(interface.command(np.clip(np.ravel(action), -1.0, 1.0)))
         t, s = obs[5] * SENSOR_SCALES["time"], obs[0] * SENSOR_SCALES["payout"]
         rate, tension = obs[1] * SENSOR_SCALES["payout_rate"], obs[2] * SENSOR_SCALES["reel_tension"]
         if step % args.every == 0:
@@ -84,6 +76,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         print(f"peak load {metrics['max_tension_lbf']:.0f} lbf, snatch at {metrics['snatch_time_s']:.2f} s, "
               f"J {metrics['objective_J']:.4g}")
+
 
 if __name__ == "__main__":
     main()

@@ -497,6 +497,24 @@ def test_brake_coefficients_scale_actions_in_one_place():
     assert [rate_fps(u, a) for a in (1.0, 0.0, -2.0)] == pytest.approx([300.0, 150.0, 0.0])
 
 
+def test_each_interface_s_command_is_what_its_coefficients_carry():
+    from tether_env.design import law_from_spec
+    from tether_env.units import FOOT_M, lbf_to_n
+
+    law = law_from_spec("taper:distribution")
+    for a in (-1.0, -0.3, 0.0, 0.8, 1.0):
+        action = act(a)
+        assert BrakeForce(400.0).command(action) == pytest.approx(0.5 * (a + 1.0) * 400.0)
+        assert BrakeForce(400.0).coefficients(action, law, 1000.0)[B_COMMAND] == pytest.approx(
+            lbf_to_n(BrakeForce(400.0).command(action)))
+        assert RateSetpoint(300.0).coefficients(action, law, 1000.0)[B_RATE_CAP] == pytest.approx(
+            RateSetpoint(300.0).command(action) * FOOT_M)
+        scaled = dataclasses.replace(law, r1=law.r1 * LawScale("r1", 4.0).command(action))
+        assert LawScale("r1", 4.0).command(action) == pytest.approx(4.0**a)
+        np.testing.assert_array_equal(LawScale("r1", 4.0).coefficients(action, law, 1000.0),
+                                      scaled.coefficients(1000.0))
+
+
 def test_interfaces_by_name_dict_and_object_are_the_same():
     for spec, obj in (("brake_force", BrakeForce()), ({"name": "rate_setpoint", "rate_max_fps": 200.0},
                                                        RateSetpoint(200.0)),

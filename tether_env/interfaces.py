@@ -3,9 +3,11 @@
 An interface maps a normalised action ``a`` in [-1, 1]^size to the kernel's brake
 coefficient vector (:mod:`tether_env.laws`), starting from the passive law's
 coefficients, which act at every physics step while the command is held. The env
-clips and checks the action, then calls :meth:`BrakeInterface.coefficients`: the one
-place an action is scaled. Each interface is a small frozen object composed with a
-passive law at construction; adding one touches this file alone.
+clips and checks the action, then calls :meth:`BrakeInterface.coefficients`, which
+scales it with :meth:`BrakeInterface.command`: the one place an action is scaled (a trace
+or a log reads the command in physical units from the same method). Each interface is a
+small frozen object composed with a passive law at construction; adding one touches this
+file alone.
 
 - :class:`BrakeForce`: a brake force ``u * force_max_lbf``, ``u = (a + 1) / 2``, on top
   of the passive law (the env's headline action).
@@ -47,6 +49,10 @@ class BrakeInterface(Protocol):
 
     def check(self, passive: ReelLaw) -> None:
         """Raise ``ValueError`` if the interface cannot act on this passive law."""
+        ...
+
+    def command(self, action: np.ndarray) -> float:
+        """The command of a clipped action in the interface's units: lbf, ft/s, or a scale [-] on a law's parameter."""
         ...
 
     def coefficients(self, action: np.ndarray, passive: ReelLaw, tether_length_ft: float) -> np.ndarray:
@@ -92,9 +98,13 @@ class BrakeForce:
     def check(self, passive: ReelLaw) -> None:  # noqa: D102
         pass
 
+    def command(self, action: np.ndarray) -> float:
+        """The brake force [lbf]."""
+        return _unit(float(action[0])) * self.force_max_lbf
+
     def coefficients(self, action: np.ndarray, passive: ReelLaw, tether_length_ft: float) -> np.ndarray:  # noqa: D102
         b = passive.coefficients(tether_length_ft)
-        b[B_COMMAND] = lbf_to_n(_unit(float(action[0])) * self.force_max_lbf)
+        b[B_COMMAND] = lbf_to_n(self.command(action))
         return b
 
     def action_for(self, law: ReelLaw, passive: ReelLaw, payout_ft: float, payout_rate_fps: float,  # noqa: D102
@@ -131,11 +141,15 @@ class RateSetpoint:
     def check(self, passive: ReelLaw) -> None:  # noqa: D102
         pass
 
+    def command(self, action: np.ndarray) -> float:
+        """The pay-out rate limit [ft/s]."""
+        return _unit(float(action[0])) * self.rate_max_fps
+
     def coefficients(self, action: np.ndarray, passive: ReelLaw, tether_length_ft: float) -> np.ndarray:  # noqa: D102
         b = passive.coefficients(tether_length_ft)
         if b[B_RATE_GAIN] <= 0.0:
             b[B_RATE_GAIN] = lbf_per_fps2_to_si(self.clutch_gain)
-        b[B_RATE_CAP] = _unit(float(action[0])) * self.rate_max_fps * FOOT_M
+        b[B_RATE_CAP] = self.command(action) * FOOT_M
         return b
 
     def action_for(self, law: ReelLaw, passive: ReelLaw, payout_ft: float, payout_rate_fps: float,  # noqa: D102
@@ -181,8 +195,12 @@ class LawScale:
             raise ValueError(f"LawScale.parameter {self.parameter!r} must be a number field of the passive law "
                              f"{type(passive).__name__}, one of {names}")
 
+    def command(self, action: np.ndarray) -> float:
+        """The scale ``factor**a`` on the passive law's parameter [-]."""
+        return self.factor ** float(action[0])
+
     def coefficients(self, action: np.ndarray, passive: ReelLaw, tether_length_ft: float) -> np.ndarray:  # noqa: D102
-        value = getattr(passive, self.parameter) * self.factor ** float(action[0])
+        value = getattr(passive, self.parameter) * self.command(action)
         return replace(passive, **{self.parameter: value}).coefficients(tether_length_ft)  # type: ignore[type-var]
 
     def action_for(self, law: ReelLaw, passive: ReelLaw, payout_ft: float, payout_rate_fps: float,  # noqa: D102
