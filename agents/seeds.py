@@ -1,6 +1,6 @@
 """Several seeds of one training configuration, trained and aggregated by one command.
 
-``python -m agents.seeds --seeds 0 1 2 3 4 [--name NAME] [--out DIR] [--jobs J] [--ray ADDRESS]
+``python -m agents.seeds --seeds 0 1 2 3 4 [--name NAME] [--out DIR] [--jobs J] [--threads T] [--ray ADDRESS]
 [--aggregate-only] TRAIN_FLAGS...``
 
 Every flag this command does not know goes to ``python train.py`` (``--algo ppo -n 300000
@@ -8,7 +8,7 @@ Every flag this command does not know goes to ``python train.py`` (``--algo ppo 
 folder ``DIR/NAME/seed_S/<algo>/<env>_1``), the seeds spread over a local pool of ``--jobs``
 processes or a Ray cluster (:mod:`agents.pool`; on a cluster the run folders are written
 on the nodes, so ``DIR`` should be a shared file system). Locally each run gets an equal
-share of the cores' threads (the physics' and torch's). A seed whose run reached its
+share of the cores' threads (the physics' and torch's; ``--threads`` sets it). A seed whose run reached its
 steps is not trained again, and one that was stopped goes on from its last checkpoint
 (``--save-freq`` sets how often they are written), so a stopped study picks up where it was.
 
@@ -86,8 +86,7 @@ def train_seed(train_flags: Sequence[str], seed: int, folder: str, threads: int 
     env = dict(os.environ)
     if threads > 0:
         env["NUMBA_NUM_THREADS"] = str(threads)
-        if "--num-threads" not in train_flags:
-            cmd += ["--num-threads", str(threads)]
+        cmd += ["--num-threads", str(threads)]
     out = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False, env=env)
     with (Path(folder) / "train.log").open("a") as log:
         log.write(out.stdout + out.stderr)
@@ -211,14 +210,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="study", help="the study's folder name under --out (default study)")
     parser.add_argument("--out", type=Path, default=Path("logs/seeds"), help="parent folder (default logs/seeds)")
     parser.add_argument("--jobs", type=int, default=2, help="seeds trained at once (default 2)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="threads of each run (default: the cores shared among --jobs runs)")
     parser.add_argument("--ray", default=None, metavar="ADDRESS", help="train the seeds on this Ray cluster")
     parser.add_argument("--aggregate-only", action="store_true", help="aggregate the runs already there")
     args, train_flags = parser.parse_known_args(argv)
     check_jobs(args.jobs)
     if len(set(args.seeds)) != len(args.seeds):
         raise SystemExit(f"--seeds must differ, got {args.seeds}")
-    if {"--seed", "-f", "--log-folder"} & set(train_flags):
-        raise SystemExit("--seed and -f are this command's to set, one per seed")
+    if {"--seed", "-f", "--log-folder", "--num-threads"} & set(train_flags):
+        raise SystemExit("--seed, -f and --num-threads are this command's to set (--threads), one per seed")
+    if args.threads is not None and args.threads < 1:
+        raise SystemExit(f"--threads must be at least 1, got {args.threads}")
     study = args.out / args.name
     folders = [str((study / f"seed_{s}").resolve()) for s in args.seeds]
     for folder in folders:
@@ -231,6 +234,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         paths = [r for r in runs if r is not None]
     else:
         threads = max(1, (os.cpu_count() or 1) // min(args.jobs, len(args.seeds))) if args.ray is None else 0
+        threads = args.threads if args.threads is not None else threads
         tasks = [(train_flags, s, f, threads) for s, f in zip(args.seeds, folders, strict=True)]
         try:
             paths = [Path(p) for p in run_tasks(train_seed, tasks, jobs=args.jobs, address=args.ray)]

@@ -473,6 +473,33 @@ def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it
     assert not (tmp_path / "s" / "seeds.json").exists()  # nothing aggregated from a stopped seed
 
 
+def test_each_run_is_given_its_threads_on_a_first_start_and_on_a_resume(tmp_path, monkeypatch):
+    from agents import seeds
+
+    calls = []
+
+    def stopped_run(cmd, **kwargs):
+        calls.append((cmd, kwargs["env"]["NUMBA_NUM_THREADS"]))
+        return subprocess.CompletedProcess(cmd, 130, stdout="", stderr="")
+
+    monkeypatch.setattr(seeds.subprocess, "run", stopped_run)
+    folder = tmp_path / "seed_0"
+    folder.mkdir()
+    with pytest.raises(seeds.SeedStopped):
+        seeds.train_seed(["--algo", "ppo"], 0, str(folder), threads=3)
+    (folder / "ppo" / "E_1" / "E").mkdir(parents=True)
+    (folder / "ppo" / "E_1" / "E" / "config.yml").write_text("")
+    monkeypatch.setattr(seeds, "run_progress", lambda run: (192, 64, run / "rl_model_64_steps.zip"))
+    with pytest.raises(seeds.SeedStopped):
+        seeds.train_seed(["--algo", "ppo"], 0, str(folder), threads=3)
+    assert "--resume" in calls[1][0]
+    for cmd, numba_threads in calls:
+        assert cmd[cmd.index("--num-threads") + 1] == "3" and numba_threads == "3"
+    for bad in (["--threads", "0"], ["--num-threads", "2"]):
+        with pytest.raises(SystemExit, match="threads"):
+            seeds.main(["--seeds", "0", "--out", str(tmp_path), *bad, "--algo", "ppo"])
+
+
 def test_a_run_s_steps_are_its_command_line_s_before_its_hyperparameters(tmp_path):
     import yaml
 
