@@ -444,7 +444,15 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     for checkpoint in runs[1].glob("rl_model_*"):  # seed 1 as if stopped before its first checkpoint
         checkpoint.unlink()
     assert run_progress(runs[0])[1:] == (128, runs[0] / "rl_model_128_steps.zip")
-    assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--jobs", "1", *flags]) == 0
+    # it goes on from the copy scripts/keep_runs.py makes (as in another clone), which keeps the last checkpoint
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "keep_runs.py"), str(tmp_path / "tiny"),
+                    str(tmp_path / "kept" / "tiny")], cwd=ROOT, check=True, capture_output=True)
+    kept = [tmp_path / "kept" / "tiny" / f"seed_{s}" / "ppo" / RUN for s in (0, 1)]
+    assert sorted(p.name for p in kept[0].glob("rl_model_*")) == ["rl_model_128_steps.zip",
+                                                                  "rl_model_vecnormalize_128_steps.pkl"]
+    assert not list(kept[1].glob("rl_model_*")) and (kept[1] / "best_model.zip").is_file()
+    runs = kept
+    assert main(["--seeds", "0", "1", "--out", str(tmp_path / "kept"), "--name", "tiny", "--jobs", "1", *flags]) == 0
     assert [run_progress(run)[:2] for run in runs] == [(192, 192), (192, 192)]
     record = json.loads((runs[0] / "evaluations.json").read_text())
     assert [e["timesteps"] for e in record["evaluations"]] == [64, 128, 192]  # the first two kept, the last again
@@ -453,8 +461,7 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
 
     resumed = yaml.unsafe_load((runs[0] / "TetherReelResidual-v1" / "args.yml").read_text())
     assert resumed["eval_env_kwargs"] == {"n_beads": 12} and resumed["env_kwargs"] == {"n_beads": 10}
-    assert (tmp_path / "tiny" / "seed_1" / "ppo").is_dir() and not (tmp_path / "tiny" / "seed_1" / "ppo" /
-                                                                    "TetherReelResidual-v1_2").exists()
+    assert kept[1].is_dir() and not kept[1].with_name("TetherReelResidual-v1_2").exists()
 
 
 def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it_resumes(tmp_path, monkeypatch,
