@@ -204,6 +204,23 @@ def _manager_class() -> type:
                 self.params_path = f"{self.save_path}/{self.env_name}"
                 self.trained_agent, self.continue_training = str(resume), True
 
+        # hyperparameters
+        def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
+            """The Zoo's, and the file's ``eval_env_kwargs``: the env arguments its evaluations fly.
+
+            Where the command line names neither ``--env-kwargs`` nor ``--eval-env-kwargs``,
+            the evaluations fly the file's ``eval_env_kwargs``, else its ``env_kwargs`` (the
+            Zoo then flew the env's defaults, whatever the file's ``env_kwargs``); ``args.yml``
+            records them. Either flag replaces the file's pair, as ``--env-kwargs`` replaces
+            its ``env_kwargs`` in the Zoo.
+            """
+            hyperparams, saved = super().read_hyperparameters()
+            from_file = hyperparams.pop("eval_env_kwargs", None)
+            if self._eval_env_kwargs_args is None and not self.env_kwargs:
+                self.eval_env_kwargs = dict(from_file if from_file is not None else hyperparams.get("env_kwargs", {}))
+                self.args.eval_env_kwargs = self.eval_env_kwargs
+            return hyperparams, saved
+
         # envs
         def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
             """The Zoo's training envs; for evaluation the pinned scenarios, return ``-J``."""

@@ -152,6 +152,24 @@ def test_hyperparameters_exist_for_every_algorithm_and_env_and_the_zoo_reads_the
             assert manager.normalize and manager.normalize_kwargs["norm_reward"] is False
 
 
+def test_every_file_trains_at_25_beads_and_evaluates_at_100_unless_the_command_line_says(tmp_path):
+    from agents.train import experiment
+    from agents.trained import ALGORITHMS
+
+    for algo in ALGORITHMS:
+        manager = experiment(algo, log_folder=tmp_path)
+        params, saved = manager.read_hyperparameters()
+        assert params["env_kwargs"] == {"n_beads": 25} and "eval_env_kwargs" not in params
+        assert manager.eval_env_kwargs == saved["eval_env_kwargs"] == {"n_beads": 100}
+        assert manager.args.eval_env_kwargs == {"n_beads": 100}  # args.yml says what the evaluations flew
+    manager = experiment("ppo", log_folder=tmp_path, env_kwargs={"n_beads": 10})  # --env-kwargs replaces the pair
+    manager.read_hyperparameters()
+    assert manager.eval_env_kwargs == {"n_beads": 10}
+    manager = experiment("ppo", log_folder=tmp_path, eval_env_kwargs={"n_beads": 12})
+    params, _ = manager.read_hyperparameters()
+    assert manager.eval_env_kwargs == {"n_beads": 12} and params["env_kwargs"] == {"n_beads": 25}
+
+
 def test_bad_command_lines_are_refused(tmp_path):
     for args in (["--algo", "dqn_typo"], ["--resume", str(tmp_path / "missing.zip")]):
         out = train([*args, "-f", str(tmp_path)])

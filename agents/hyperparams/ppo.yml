@@ -6,6 +6,8 @@ hand-tuned: &hand_tuned      # the first residual's, tuned by hand; not an env i
   normalize: "{'norm_obs': True, 'norm_reward': False}"  # observations only (norm_reward false)
   env_wrapper: tether_env.wrappers.LogObjectiveReward # -J spans ten orders of magnitude; log J is bounded
   env_kwargs:
+    n_beads: 25              # training at 25 beads: about four times cheaper than 100 (docs/training.md)
+  eval_env_kwargs:
     n_beads: 100             # the bead count of every evaluation
   n_steps: 1024
   batch_size: 128

@@ -6,6 +6,7 @@ TetherReelResidualRandom-v1: &random
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   env_wrapper: tether_env.wrappers.LogObjectiveReward
   env_kwargs: {n_beads: 25}
+  eval_env_kwargs: {n_beads: 100}  # every evaluation at 100 beads
   learning_rate: 3.0e-4
   buffer_size: 100000
   batch_size: 256
