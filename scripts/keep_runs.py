@@ -10,11 +10,11 @@ this copies only that, in the same layout, so the copy is itself a study folder:
   evaluations (``evaluations.json``) and its configuration (``<env>/args.yml``,
   ``<env>/config.yml``): ``python -m agents.report --controllers LABEL=runs/NAME`` flies it,
   and ``python -m agents.seeds ... --out runs --name NAME --aggregate-only`` aggregates it;
-- for a run short of its steps, its last checkpoint and that checkpoint's statistics, so
-  that ``python -m agents.seeds`` with the study's command and ``--out`` the copy's parent
-  goes on from it (:func:`agents.seeds.train_seed`). In another clone, copy it back first
-  (``cp -r runs/NAME logs/seeds/``), so the new checkpoints stay out of the repository, and
-  keep again when done;
+- its last checkpoint and that checkpoint's statistics: they say how far it trained, and
+  ``python -m agents.seeds`` with the study's command and ``--out`` the copy's parent
+  goes on from them for a run short of its steps (:func:`agents.seeds.train_seed`). In
+  another clone, copy it back first (``cp -r runs/NAME logs/seeds/``), so the new
+  checkpoints stay out of the repository, and keep again when done;
 - the study's ``seeds.json``, if it was aggregated.
 
 Nothing is edited; a file already in ``DEST`` is replaced. Written here because the RL Zoo
@@ -41,8 +41,8 @@ def kept_files(study: Path) -> list[Path]:
         run = config.parent.parent
         files += [(run / name).relative_to(study) for name in KEPT if (run / name).is_file()]
         files += [(config.parent / name).relative_to(study) for name in CONFIGURATION]
-        target, reached, checkpoint = run_progress(run)
-        if checkpoint is not None and reached < target:
+        _, reached, checkpoint = run_progress(run)
+        if checkpoint is not None:
             statistics = checkpoint.with_name(f"rl_model_vecnormalize_{reached}_steps.pkl")
             files += [p.relative_to(study) for p in (checkpoint, statistics) if p.is_file()]
     return files

@@ -457,6 +457,10 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     assert main(["--seeds", "0", "1", "--out", str(tmp_path), "--name", "tiny", "--jobs", "1", *flags]) == 0
     runs = [tmp_path / "tiny" / f"seed_{s}" / "ppo" / RUN for s in (0, 1)]
     whole = (runs[0] / "evaluations.json").read_text()
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "keep_runs.py"), str(tmp_path / "tiny"),
+                    str(tmp_path / "whole")], cwd=ROOT, check=True, capture_output=True)
+    assert sorted(p.name for p in (tmp_path / "whole" / "seed_0" / "ppo" / RUN).glob("rl_model_*")) == [
+        "rl_model_192_steps.zip", "rl_model_vecnormalize_192_steps.pkl"]  # a finished run keeps its last checkpoint
     for late in runs[0].glob("rl_model_*192_steps*"):  # seed 0 as if stopped after its 128-step checkpoint
         late.unlink()
     for checkpoint in runs[1].glob("rl_model_*"):  # seed 1 as if stopped before its first checkpoint
@@ -480,6 +484,20 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     resumed = yaml.unsafe_load((runs[0] / "TetherReelResidual-v1" / "args.yml").read_text())
     assert resumed["eval_env_kwargs"] == {"n_beads": 12} and resumed["env_kwargs"] == {"n_beads": 10}
     assert kept[1].is_dir() and not kept[1].with_name("TetherReelResidual-v1_2").exists()
+    # the better seed on the validation scenarios ships, flown as it was evaluated
+    ship = [sys.executable, str(ROOT / "scripts" / "ship_model.py"), str(tmp_path / "kept" / "tiny"),
+            str(tmp_path / "models" / "tiny"), "--first", "2", "--jobs", "1"]
+    assert subprocess.run([*ship, "--scenarios", "test"], cwd=ROOT, capture_output=True).returncode != 0
+    subprocess.run(ship, cwd=ROOT, check=True, capture_output=True)
+    config = json.loads((tmp_path / "models" / "tiny.config.json").read_text())
+    means = {int(s): v for s, v in config["chosen_on"]["objective_J_mean"].items()}
+    assert set(means) == {0, 1} and config["seed"] == min(means, key=means.get)
+    assert config["eval_env_kwargs"] == {"n_beads": 12} and config["env_kwargs"] == {"n_beads": 10}
+    from agents.evaluate import evaluate
+
+    shipped = evaluate(str(tmp_path / "models" / "tiny.zip"), "validation", first=2)
+    assert shipped["env_kwargs"]["n_beads"] == 12
+    assert shipped["summary"]["objective_J"]["mean"] == pytest.approx(means[config["seed"]], rel=1e-12)
 
 
 def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it_resumes(tmp_path, monkeypatch,
