@@ -7,7 +7,8 @@ run). What the report (:mod:`agents.report`) and a later session need is much le
 this copies only that, in the same layout, so the copy is itself a study folder:
 
 - each run's kept model (``best_model.zip``, ``best_model.vecnormalize.pkl``), its
-  evaluations (``evaluations.json``) and its configuration (``<env>/args.yml``,
+  evaluations (``evaluations.json``, and the Zoo's ``evaluations.npz``, from which a resumed
+  run knows its best so far) and its configuration (``<env>/args.yml``,
   ``<env>/config.yml``): ``python -m agents.report --controllers LABEL=runs/NAME`` flies it,
   and ``python -m agents.seeds ... --out runs --name NAME --aggregate-only`` aggregates it;
 - its last checkpoint and that checkpoint's statistics: they say how far it trained, and
@@ -27,7 +28,7 @@ import argparse
 import shutil
 from pathlib import Path
 
-KEPT = ("best_model.zip", "best_model.vecnormalize.pkl", "evaluations.json")
+KEPT = ("best_model.zip", "best_model.vecnormalize.pkl", "evaluations.json", "evaluations.npz")
 """The files of a run folder that are kept, beside its env folder's :data:`CONFIGURATION`."""
 CONFIGURATION = ("args.yml", "config.yml")
 

@@ -473,6 +473,7 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     assert sorted(p.name for p in kept[0].glob("rl_model_*")) == ["rl_model_128_steps.zip",
                                                                   "rl_model_vecnormalize_128_steps.pkl"]
     assert not list(kept[1].glob("rl_model_*")) and (kept[1] / "best_model.zip").is_file()
+    assert (kept[0] / "evaluations.npz").is_file()  # the Zoo's record: a resumed run knows its best so far
     runs = kept
     assert main(["--seeds", "0", "1", "--out", str(tmp_path / "kept"), "--name", "tiny", "--jobs", "1", *flags]) == 0
     assert [run_progress(run)[:2] for run in runs] == [(192, 192), (192, 192)]
