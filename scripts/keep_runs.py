@@ -36,15 +36,16 @@ CONFIGURATION = ("args.yml", "config.yml")
 def kept_files(study: Path) -> list[Path]:
     """The files of ``study`` to keep, relative to it (module docstring)."""
     from agents.seeds import run_progress
+    from agents.train import checkpoint_sibling
 
     files = [Path("seeds.json")] if (study / "seeds.json").is_file() else []
     for config in sorted(study.glob("seed_*/*/*/*/config.yml")):
         run = config.parent.parent
         files += [(run / name).relative_to(study) for name in KEPT if (run / name).is_file()]
         files += [(config.parent / name).relative_to(study) for name in CONFIGURATION]
-        _, reached, checkpoint = run_progress(run)
+        checkpoint = run_progress(run)[2]
         if checkpoint is not None:
-            statistics = checkpoint.with_name(f"rl_model_vecnormalize_{reached}_steps.pkl")
+            statistics = checkpoint_sibling(checkpoint, "vecnormalize")
             files += [p.relative_to(study) for p in (checkpoint, statistics) if p.is_file()]
     return files
 

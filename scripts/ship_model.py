@@ -58,6 +58,7 @@ def mean_J(model: str, scenarios: str, first: int | None) -> float:
 def main(argv: list[str] | None = None) -> None:
     """Parse the arguments, choose the seed and write the files (module docstring)."""
     from agents.pool import run_tasks
+    from agents.seeds import kept_evaluation
     from agents.trained import zoo_run_config
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -87,8 +88,7 @@ def main(argv: list[str] | None = None) -> None:
     summary = args.study / "seeds.json"
     if summary.is_file():
         config["study_command"] = json.loads(summary.read_text()).get("command")
-    config["kept_at"] = min(json.loads((runs[best] / "evaluations.json").read_text())["evaluations"],
-                            key=lambda e: e["objective_J_mean"])["timesteps"]
+    config["kept_at"] = kept_evaluation(runs[best])["timesteps"]
     config["chosen_on"] = {"scenarios": args.scenarios, "first": args.first,
                            "objective_J_mean": {str(s): v for s, v in means.items()}}
     dest = args.dest.with_suffix("") if args.dest.suffix == ".zip" else args.dest
