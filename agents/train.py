@@ -30,6 +30,9 @@ What the package adds, in :class:`TetherExperimentManager` (the Zoo has none of 
 - ``--resume CHECKPOINT [-n STEPS] [--num-threads N]`` continues a run in its own folder
   to ``-n`` steps (by default its own), with its configuration, evaluation env arguments,
   statistics, replay buffer and evaluation history;
+- ``<env>/provenance.json``: the command, the git revision it ran at (``-dirty`` when the
+  working tree differed) and whether it started from a trained agent or was resumed
+  (:func:`write_provenance`), which a shipped model carries (``scripts/ship_model.py``);
 - ``--optimize`` trials of PPO draw from :func:`agents.samplers.sample_ppo_params`: the
   Zoo's space with the initial action spread and gSDE added, its discount ranges set for
   the env's control interval.
@@ -41,6 +44,7 @@ import argparse
 import contextlib
 import functools
 import inspect
+import json
 import re
 import signal
 import sys
@@ -204,6 +208,11 @@ def _manager_class() -> type:
                 self.params_path = f"{self.save_path}/{self.env_name}"
                 self.trained_agent, self.continue_training = str(resume), True
 
+        def _save_config(self, saved_hyperparams: dict[str, Any]) -> None:
+            """The Zoo's ``config.yml``, ``args.yml`` and ``command.txt``, and :data:`PROVENANCE` beside them."""
+            super()._save_config(saved_hyperparams)
+            write_provenance(Path(self.params_path), self.resume, self.args.trained_agent or None)
+
         # hyperparameters
         def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
             """The Zoo's, and the file's ``eval_env_kwargs``: the env arguments its evaluations fly.
@@ -341,6 +350,49 @@ def _manager_class() -> type:
                 super().save_trained_model(model)
 
     return TetherExperimentManager
+
+
+PROVENANCE = "provenance.json"
+"""A run's record of what made it, in its ``<env>`` folder (:func:`write_provenance`)."""
+
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+
+
+def git_revision(root: Path = REPOSITORY) -> str | None:
+    """The commit checked out at ``root``, ``-dirty`` appended when a file differs from it; None outside git."""
+    import subprocess
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", *args], cwd=root, capture_output=True, text=True, check=True).stdout.strip()
+
+    try:
+        revision = git("rev-parse", "HEAD")
+        changed = git("status", "--porcelain")  # untracked files count: an uncommitted module trains too
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return revision + ("-dirty" if changed else "")
+
+
+def write_provenance(env_folder: Path, resume: Path | None, trained_agent: str | None) -> None:
+    """Record in ``<env>/provenance.json`` the command, git revision and starting model of a run.
+
+    ``command`` is the Zoo's ``command.txt`` (the process's own command line),
+    ``git_revision`` that of :func:`git_revision`, ``trained_agent`` the ``-i`` model a run
+    started from. A resumed run keeps its first record and adds ``resumed_from`` (its
+    first checkpoint) and each resume's command and revision under ``resumes``. Written
+    here because the Zoo records the command but not the code it ran.
+    """
+    path = env_folder / PROVENANCE
+    now = {"command": (env_folder / "command.txt").read_text().strip(), "git_revision": git_revision()}
+    if resume is not None and path.is_file():
+        record = json.loads(path.read_text())
+        record["resumed_from"] = record.get("resumed_from") or resume.name
+        record.setdefault("resumes", []).append({"checkpoint": resume.name, **now})
+    else:
+        record = {**now, "trained_agent": None if resume is not None else trained_agent,
+                  "resumed_from": None if resume is None else resume.name}
+    path.write_text(json.dumps(record, indent=1) + "\n")
 
 
 def experiment(algo: str = "ppo", env_id: str = DEFAULT_ENV, *, log_folder: str | Path = "logs",

@@ -8,8 +8,9 @@ this copies only that, in the same layout, so the copy is itself a study folder:
 
 - each run's kept model (``best_model.zip``, ``best_model.vecnormalize.pkl``), its
   evaluations (``evaluations.json``, and the Zoo's ``evaluations.npz``, from which a resumed
-  run knows its best so far) and its configuration (``<env>/args.yml``,
-  ``<env>/config.yml``): ``python -m agents.report --controllers LABEL=runs/NAME`` flies it,
+  run knows its best so far) and its configuration and record (``<env>/args.yml``,
+  ``config.yml``, ``command.txt``, ``provenance.json``): ``python -m agents.report
+  --controllers LABEL=runs/NAME`` flies it,
   and ``python -m agents.seeds ... --out runs --name NAME --aggregate-only`` aggregates it;
 - its last checkpoint and that checkpoint's statistics: they say how far it trained, and
   ``python -m agents.seeds`` with the study's command and ``--out`` the copy's parent
@@ -30,7 +31,7 @@ from pathlib import Path
 
 KEPT = ("best_model.zip", "best_model.vecnormalize.pkl", "evaluations.json", "evaluations.npz")
 """The files of a run folder that are kept, beside its env folder's :data:`CONFIGURATION`."""
-CONFIGURATION = ("args.yml", "config.yml")
+CONFIGURATION = ("args.yml", "config.yml", "command.txt", "provenance.json")
 
 
 def kept_files(study: Path) -> list[Path]:
@@ -42,7 +43,7 @@ def kept_files(study: Path) -> list[Path]:
     for config in sorted(study.glob("seed_*/*/*/*/config.yml")):
         run = config.parent.parent
         files += [(run / name).relative_to(study) for name in KEPT if (run / name).is_file()]
-        files += [(config.parent / name).relative_to(study) for name in CONFIGURATION]
+        files += [(config.parent / n).relative_to(study) for n in CONFIGURATION if (config.parent / n).is_file()]
         checkpoint = run_progress(run)[2]
         if checkpoint is not None:
             statistics = checkpoint_sibling(checkpoint, "vecnormalize")

@@ -13,7 +13,8 @@ models/NAME.zip`` read:
   evaluated with, copied, not edited;
 - ``NAME.evaluations.json``: its run's evaluations during training;
 - ``NAME.config.json``: the algorithm, env and env arguments (those it trained with and
-  those its evaluations flew), the seed, its hyperparameters, the study's command and
+  those its evaluations flew), the seed, its hyperparameters, its run's command and git
+  revision (``<env>/provenance.json``, which it must have), the study's command and
   the choice (each seed's mean J on the scenarios it was chosen on).
 
 Written here because the RL Zoo ships one run (``push_to_hub``), not the best of several
@@ -55,10 +56,27 @@ def mean_J(model: str, scenarios: str, first: int | None) -> float:
     return float(evaluate(model, scenarios, first=first)["summary"]["objective_J"]["mean"])
 
 
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def portable_command(command: str, root: Path = ROOT) -> str:
+    """A run's ``command.txt`` as typed in the repository: ``python train.py ARGS``, paths inside it relative.
+
+    ``python -m agents.seeds`` starts each run with this interpreter's full path and the
+    script's; the arguments are left as they were.
+    """
+    words = command.split()
+    if len(words) > 1 and Path(words[1]).name == "train.py":
+        words = ["python", "train.py", *words[2:]]
+    prefix = f"{root}/"
+    return " ".join(w[len(prefix):] if w.startswith(prefix) else w for w in words)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Parse the arguments, choose the seed and write the files (module docstring)."""
     from agents.pool import run_tasks
     from agents.seeds import kept_evaluation
+    from agents.train import PROVENANCE
     from agents.trained import zoo_run_config
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -81,7 +99,13 @@ def main(argv: list[str] | None = None) -> None:
     zoo = zoo_run_config(models[best])
     if zoo is None or zoo[1] is None:
         raise SystemExit(f"{models[best]}: no RL Zoo configuration (<env>/args.yml) beside it")
+    provenance = zoo[1] / PROVENANCE
+    if not provenance.is_file():
+        raise SystemExit(f"{provenance} missing: the run does not say which code trained it")
     config: dict[str, Any] = dict(zoo[0])
+    record = json.loads(provenance.read_text())
+    config.update({key: record.get(key) for key in ("git_revision", "trained_agent", "resumed_from")})
+    config["command"] = portable_command(record["command"])
     import yaml
 
     config["hyperparams"] = dict(yaml.unsafe_load((zoo[1] / "config.yml").read_text()))

@@ -3,6 +3,7 @@
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -494,11 +495,44 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     means = {int(s): v for s, v in config["chosen_on"]["objective_J_mean"].items()}
     assert set(means) == {0, 1} and config["seed"] == min(means, key=means.get)
     assert config["eval_env_kwargs"] == {"n_beads": 12} and config["env_kwargs"] == {"n_beads": 10}
+    from agents.train import git_revision
+
+    assert config["git_revision"] == git_revision() and config["trained_agent"] is None
+    assert config["command"].startswith("python train.py --algo ppo -n 192 ")
+    assert f" --seed {config['seed']} -f {tmp_path}" in config["command"]
+    # seed 0 went on from its checkpoint; seed 1, stopped before its first, started again
+    assert config["resumed_from"] == {0: "rl_model_128_steps.zip", 1: None}[config["seed"]]
     from agents.evaluate import evaluate
 
     shipped = evaluate(str(tmp_path / "models" / "tiny.zip"), "validation", first=2)
     assert shipped["env_kwargs"]["n_beads"] == 12
     assert shipped["summary"]["objective_J"]["mean"] == pytest.approx(means[config["seed"]], rel=1e-12)
+
+
+def test_a_run_records_its_command_and_revision_and_a_resume_adds_to_the_record(tmp_path):
+    from agents.train import PROVENANCE, git_revision, write_provenance
+
+    (tmp_path / "command.txt").write_text("python train.py --algo ppo -i old.zip\n")
+    write_provenance(tmp_path, None, "old.zip")
+    first = json.loads((tmp_path / PROVENANCE).read_text())
+    assert first == {"command": "python train.py --algo ppo -i old.zip", "git_revision": git_revision(),
+                     "trained_agent": "old.zip", "resumed_from": None}
+    assert re.fullmatch(r"[0-9a-f]{40}(-dirty)?", first["git_revision"])
+    for steps in (64, 128):
+        (tmp_path / "command.txt").write_text(f"python train.py --resume rl_model_{steps}_steps.zip\n")
+        write_provenance(tmp_path, tmp_path / f"rl_model_{steps}_steps.zip", None)
+    record = json.loads((tmp_path / PROVENANCE).read_text())
+    assert record["command"] == first["command"] and record["resumed_from"] == "rl_model_64_steps.zip"
+    assert [r["checkpoint"] for r in record["resumes"]] == ["rl_model_64_steps.zip", "rl_model_128_steps.zip"]
+
+
+def test_a_shipped_command_reads_as_typed_in_the_repository(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    from ship_model import portable_command
+
+    typed = portable_command(f"/usr/bin/python3 {ROOT}/train.py --algo ppo --seed 3 -f {ROOT}/logs/seeds/s/seed_3",
+                             root=ROOT)
+    assert typed == "python train.py --algo ppo --seed 3 -f logs/seeds/s/seed_3"
 
 
 def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it_resumes(tmp_path, monkeypatch,
