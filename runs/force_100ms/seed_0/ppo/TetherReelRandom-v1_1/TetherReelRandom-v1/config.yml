@@ -9,6 +9,8 @@
     - n_beads: 25
   - - env_wrapper
     - tether_env.wrappers.LogObjectiveReward
+  - - eval_env_kwargs
+    - n_beads: 100
   - - gae_lambda
     - 0.95
   - - gamma
