@@ -211,7 +211,7 @@ def _manager_class() -> type:
         def _save_config(self, saved_hyperparams: dict[str, Any]) -> None:
             """The Zoo's ``config.yml``, ``args.yml`` and ``command.txt``, and :data:`PROVENANCE` beside them."""
             super()._save_config(saved_hyperparams)
-            write_provenance(Path(self.params_path), self.resume, self.args.trained_agent or None)
+            write_provenance(Path(self.params_path), self.resume, self.trained_agent or None)
 
         # hyperparameters
         def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
