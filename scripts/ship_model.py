@@ -30,6 +30,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from agents.train import REPOSITORY
+
 
 def seed_runs(study: Path) -> dict[int, Path]:
     """Each seed's run folder in a study of :mod:`agents.seeds`, by seed; SystemExit if one is unfinished."""
@@ -56,10 +58,7 @@ def mean_J(model: str, scenarios: str, first: int | None) -> float:
     return float(evaluate(model, scenarios, first=first)["summary"]["objective_J"]["mean"])
 
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def portable_command(command: str, root: Path = ROOT) -> str:
+def portable_command(command: str, root: Path = REPOSITORY) -> str:
     """A run's ``command.txt`` as typed in the repository: ``python train.py ARGS``, paths inside it relative.
 
     ``python -m agents.seeds`` starts each run with this interpreter's full path and the
