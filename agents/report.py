@@ -276,6 +276,29 @@ def targets(report: dict[str, Any]) -> list[dict[str, Any]]:
     return checks
 
 
+def against_laws(report: dict[str, Any]) -> dict[str, dict[str, dict[str, Any]]]:
+    """Each controller against each fixed law: mean and IQM J with intervals wholly below the law's, and seed counts.
+
+    ``mean_below`` (``iqm_below``): the upper end of the controller's 95 % interval lies
+    below the lower end of the law's (a point, for a deterministic law), so the two do not
+    overlap. ``seeds_below_mean``: how many seeds have a mean J below the law's.
+    """
+    policies = report["policies"]
+    laws = [n for n, p in policies.items() if p["kind"] == "fixed law"]
+    out: dict[str, dict[str, dict[str, Any]]] = {}
+    for name, p in policies.items():
+        if p["kind"] != "controller":
+            continue
+        mine = p["objective_J"]
+        out[name] = {law: {"mean_below": bool(mine["mean"]["high"] < policies[law]["objective_J"]["mean"]["low"]),
+                           "iqm_below": bool(mine["iqm"]["high"] < policies[law]["objective_J"]["iqm"]["low"]),
+                           "seeds_below_mean": int(sum(j < policies[law]["objective_J"]["mean"]["value"]
+                                                       for j in p["per_seed_J_mean"])),
+                           "n_seeds": len(p["per_seed_J_mean"])}
+                     for law in laws}
+    return out
+
+
 def build_report(controllers: Sequence[Controller], laws: Sequence[str], flights: dict[str, dict[str, Any]],
                  oracle: dict[str, Any] | None, scenario_spec: str) -> dict[str, Any]:
     """Every figure of ``report.json`` from the flights."""
@@ -305,6 +328,7 @@ def build_report(controllers: Sequence[Controller], laws: Sequence[str], flights
     if oracle is not None and oracle_scores is not None:
         report["oracle"] = {"n_scenarios": int(oracle_scores.size), "J_mean": float(oracle_scores.mean()),
                             "J_median": float(np.median(oracle_scores)), "command": oracle.get("command")}
+    report["against_laws"] = against_laws(report)
     report["targets"] = targets(report)
     return report
 
@@ -331,6 +355,15 @@ def markdown(report: dict[str, Any]) -> str:
     for name, p in report["policies"].items():
         lines.append(f"| `{name}` | " + " | ".join("-" if law == name else f"{100 * p['win_rate'][law]:.0f} %"
                                                    for law in laws) + " |")
+    if report["against_laws"]:
+        lines += ["", "Each controller against each fixed law: is its 95 % interval of the mean (of the IQM) wholly "
+                  "below the law's, and how many seeds have a lower mean J:", "",
+                  "| controller | fixed law | mean J below, apart | IQM J below, apart | seeds below its mean |",
+                  "|---|---|---|---|---|"]
+        yes = {True: "yes", False: "no"}
+        lines += [f"| `{name}` | `{law}` | {yes[c['mean_below']]} | {yes[c['iqm_below']]} | "
+                  f"{c['seeds_below_mean']} of {c['n_seeds']} |"
+                  for name, by_law in report["against_laws"].items() for law, c in by_law.items()]
     lines += ["", "Mean of each term of J (Eq. 15):", "", "| policy | " + " | ".join(TERMS) + " |",
               "|---" * (len(TERMS) + 1) + "|"]
     lines += [f"| `{n}` | " + " | ".join(_g(p["terms_mean"][t]) for t in TERMS) + " |"

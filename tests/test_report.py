@@ -89,3 +89,18 @@ def test_the_intervals_are_the_same_for_the_same_scores():
     assert interval_estimates(x) == interval_estimates(x)
     assert interval_estimates(x) != interval_estimates(x, seed=1)
     assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002  (left as it was)
+
+
+def test_a_controller_beats_a_law_only_with_its_whole_interval_below():
+    def policy(kind, mean, iqm, seeds):
+        return {"kind": kind, "per_seed_J_mean": seeds,
+                "objective_J": {"mean": {"value": mean[0], "low": mean[0], "high": mean[1]},
+                                "iqm": {"value": iqm[0], "low": iqm[0], "high": iqm[1]}}}
+
+    policies = {"rate": policy("controller", (1.0, 3.0), (0.1, 0.2), [0.5, 1.0, 4.0]),
+                "lrm": policy("fixed law", (2.5, 2.5), (0.25, 0.25), [2.5]),
+                "llm": policy("fixed law", (9.0, 9.0), (0.15, 0.15), [9.0])}
+    out = report.against_laws({"policies": policies})
+    assert set(out) == {"rate"}
+    assert out["rate"]["lrm"] == {"mean_below": False, "iqm_below": True, "seeds_below_mean": 2, "n_seeds": 3}
+    assert out["rate"]["llm"] == {"mean_below": True, "iqm_below": False, "seeds_below_mean": 3, "n_seeds": 3}
