@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The report on the sealed test set and the robustness sweeps, remade from the kept runs in runs/
+# (docs/report.md, docs/results.md). Every seed of each controller flies; nothing is chosen here.
+# Usage: bash scripts/make_report.sh [JOBS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${1:-2}"
+controllers="residual=runs/residual_study14,residual_privileged=runs/residual_privileged"
+controllers+=",rate=runs/rate_study30,force=runs/force_100ms"
+python -m agents.report --controllers "$controllers" --scenarios test --jobs "$jobs" --out docs/report
+python -m agents.robustness --scenarios test --first 50 --jobs "$jobs" --out docs/robustness \
+  --policies "none,lrm:distribution,llm:distribution,taper:distribution,llm:design_point,taper:design_point,$controllers"
