@@ -2,12 +2,13 @@
 
 ``python scripts/plot_training.py RUN [RUN ...] [--offsets N ...] --out PATH`` reads each
 run's ``evaluations.json`` (written by ``python train.py``; RUN is its run folder or the
-file itself, such as ``models/ppo.evaluations.json``) and plots the mean J of the
+file itself, such as ``models/residual.evaluations.json``) and plots the mean J of the
 evaluation scenarios (the first of the validation set) against the training steps, with
 the distribution-wide fixed laws' mean J on the same scenarios as horizontal lines (those
 of the first run), and the win rates against them. ``--offsets`` adds a number of steps to
 each run's: a run started from another's model (``-i``) counts its steps from zero, and
-its offset places it after the step of that model.
+its offset places it after the step of that model. ``--log`` draws J on a logarithmic axis
+with every fixed law on it.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ def main() -> None:
     parser.add_argument("--offsets", type=int, nargs="*", default=None,
                         help="steps added to each run's (default 0 each)")
     parser.add_argument("--labels", nargs="*", default=None, help="a label per run (default: the folder names)")
+    parser.add_argument("--log", action="store_true",
+                        help="a logarithmic axis of J, with every fixed law on it (runs whose J spans decades)")
     parser.add_argument("--out", type=Path, required=True, help="PNG to write")
     args = parser.parse_args()
     labels = args.labels or [f"{run.parent.name}/{run.name}" for run in args.runs]
@@ -49,15 +52,17 @@ def main() -> None:
             ax_win.plot(steps, wins, linestyle=style, color=line.get_color(), label=f"{label} vs {spec}")
         if not baselines:
             baselines = {spec: float(np.mean(b["objective_J"])) for spec, b in data["baselines"].items()}
-    others = ", ".join(f"{spec} {value:.3g}" for spec, value in baselines.items() if not spec.startswith("taper"))
-    for spec, value in baselines.items():
-        if spec.startswith("taper"):
-            ax.axhline(value, linestyle=":", color="k", label=f"{spec} (passive)")
+    drawn = {spec: value for spec, value in baselines.items() if args.log or spec.startswith("taper")}
+    others = ", ".join(f"{spec} {value:.3g}" for spec, value in baselines.items() if spec not in drawn)
+    for (spec, value), style in zip(drawn.items(), (":", "--", "-."), strict=False):
+        ax.axhline(value, linestyle=style, color="k", label=f"{spec} (passive)")
+    if args.log:
+        ax.set_yscale("log")
     ax.set_xlabel("training steps")
     ax.set_ylabel("mean J on the evaluation scenarios")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"mean J (off the chart: {others})", fontsize=9)
+    ax.set_title(f"mean J (off the chart: {others})" if others else "mean J", fontsize=9)
     ax_win.set_xlabel("training steps")
     ax_win.set_ylabel("win rate (lower J than the law)")
     ax_win.set_ylim(-0.02, 1.02)
