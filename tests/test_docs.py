@@ -35,22 +35,24 @@ def test_the_env_page_takes_its_text_from_the_docstring_alone():
     assert "## Action Space" not in page  # the tables are the docstring's, not a copy
 
 
-def test_the_readme_results_are_the_test_set_study_s():
-    """Each number of the README's results table is the one in docs/robustness/summary.json, as the study wrote it."""
+def test_the_readme_results_are_the_report_s():
+    """Each number of the README's results table is the one in docs/report/report.json, as the report wrote it."""
     import json
 
-    summary = json.loads((ROOT / "docs" / "robustness" / "summary.json").read_text())
-    assert summary["scenarios"] == "test" and summary["n_scenarios"] == 500
+    report = json.loads((ROOT / "docs" / "report" / "report.json").read_text())
+    assert report["scenarios"] == "test" and report["n_scenarios"] == 500
     rows = re.findall(r"^\| `([^`]+)` \| (.+) \|$", README.split("## Results", 1)[1].split("##", 1)[0], re.M)
-    assert len(rows) >= 4
+    assert len(rows) >= 6
+
+    def interval(e):
+        return f"{e['value']:.4g}" if e["low"] == e["high"] else f"{e['value']:.4g} ({e['low']:.4g}-{e['high']:.4g})"
+
     for label, rest in rows:
-        s = summary["policies"][label]
+        p = report["policies"][label]
         cells = [c.strip() for c in rest.split("|")]
-        j = s["J"]
-        lo, hi = j["mean_ci95"]
-        want = [f"{j['mean']:.4g} ({lo:.4g}-{hi:.4g})", f"{j['median']:.4g}", f"{j['p90']:.4g}", f"{j['worst']:.4g}"]
-        win = s["win_rate"].get("taper:distribution")
-        want.append("-" if win is None else f"{100 * win:.1f} %")
+        want = [str(len(p["seeds"])), interval(p["objective_J"]["mean"]), interval(p["objective_J"]["iqm"]),
+                f"{p['pooled']['median']:.4g}", f"{p['pooled']['worst']:.4g}",
+                f"{100 * p['win_rate_best_fixed']:.0f} %"]
         assert cells == want, label
 
 
