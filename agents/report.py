@@ -8,7 +8,7 @@ A *controller* is one training configuration trained with several seeds. ``PATH`
 study folder of :mod:`agents.seeds` (each seed's kept model is
 ``seed_S/<algo>/<env>_1/best_model.zip``, the evaluation with the lowest mean J on the
 validation scenarios), one model ``.zip`` (a single seed) or a pattern of them
-(``models/ppo*.zip``: a seed each). A fixed law (``--laws``,
+(``models/*.zip``: a seed each). A fixed law (``--laws``,
 by default the LLM, the LRM and the taper, each designed over the distribution and at
 the paper's design point) flies as the env's passive law, at its best.
 

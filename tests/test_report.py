@@ -42,14 +42,15 @@ def test_a_tiny_report_end_to_end_and_its_flights_are_kept(tmp_path, monkeypatch
     oracle = {"command": "made here", "scenarios": [
         {"scenario": {c: getattr(s, c) for c in report.CONDITIONS}, "oracle_J": 0.1} for s in cases]}
     (tmp_path / "oracle.json").write_text(json.dumps(oracle))
-    argv = ["--controllers", "ppo=models/ppo.zip", "--laws", "taper:distribution,llm:design_point",
+    argv = ["--controllers", "residual=models/residual.zip", "--laws", "taper:distribution,llm:design_point",
             "--scenarios", "validation", "--first", "2", "--n-beads", "10", "--jobs", "1",
             "--oracle", str(tmp_path / "oracle.json"), "--out", str(tmp_path / "out")]
     assert report.main(argv) == 0
     out = json.loads((tmp_path / "out" / "report.json").read_text())
-    assert out["best_learned"] == "ppo" and out["n_scenarios"] == 2 and out["oracle"]["J_mean"] == pytest.approx(0.1)
+    assert out["best_learned"] == "residual" and out["n_scenarios"] == 2
+    assert out["oracle"]["J_mean"] == pytest.approx(0.1)
     assert {t["target"].split()[0] for t in out["targets"]} == {"mean", "upper", "wins", "J"}
-    assert set(out["policies"]) == {"ppo", "taper:distribution", "llm:design_point"}
+    assert set(out["policies"]) == {"residual", "taper:distribution", "llm:design_point"}
     for name in ("report.md", "performance_profile.png", "regret.png"):
         assert (tmp_path / "out" / name).is_file()
 
