@@ -289,13 +289,14 @@ def against_laws(report: dict[str, Any]) -> dict[str, dict[str, dict[str, Any]]]
     for name, p in policies.items():
         if p["kind"] != "controller":
             continue
-        mine = p["objective_J"]
-        out[name] = {law: {"mean_below": bool(mine["mean"]["high"] < policies[law]["objective_J"]["mean"]["low"]),
-                           "iqm_below": bool(mine["iqm"]["high"] < policies[law]["objective_J"]["iqm"]["low"]),
-                           "seeds_below_mean": int(sum(j < policies[law]["objective_J"]["mean"]["value"]
-                                                       for j in p["per_seed_J_mean"])),
-                           "n_seeds": len(p["per_seed_J_mean"])}
-                     for law in laws}
+        mine, seeds = p["objective_J"], p["per_seed_J_mean"]
+        out[name] = {}
+        for law in laws:
+            theirs = policies[law]["objective_J"]
+            out[name][law] = {"mean_below": bool(mine["mean"]["high"] < theirs["mean"]["low"]),
+                              "iqm_below": bool(mine["iqm"]["high"] < theirs["iqm"]["low"]),
+                              "seeds_below_mean": int(sum(j < theirs["mean"]["value"] for j in seeds)),
+                              "n_seeds": len(seeds)}
     return out
 
 
