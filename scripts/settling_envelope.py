@@ -5,7 +5,8 @@
 (``python -m agents.bead_count``) at each count and prints, for each bin of ``--bin``
 seconds, the largest relative acceleration of follower and lead [g], averaged over the
 objective's window as the time to steady state reads it (:func:`tether_env.metrics.relative_acceleration_g`),
-then each count's snatch time and time to steady state [s].
+then each count's snatch time, the pay-out rate the line reached full length at (the last
+record before the snatch) [ft/s], the peak load [lbf] and when, and the time to steady state [s].
 """
 
 from __future__ import annotations
@@ -40,7 +41,9 @@ def main() -> None:
         result = te.simulate(bead_count.make_law(args.law, args.model), scenario)
         relative_velocity = result.follower_velocity_fps - result.lead_velocity_fps
         traces.append(relative_acceleration_g(result.time_s, relative_velocity, window))
-        summary.append((n, result.snatch_time_s, result.metrics["t_steady_s"]))
+        before = result.time_s < result.snatch_time_s
+        arrival_fps = float(result.payout_rate_fps[before][-1]) if before.any() else float("nan")
+        summary.append((n, result.snatch_time_s, arrival_fps, result.metrics))
     print(f"{args.case}, {args.law}, {args.model}: largest relative acceleration [g] in each {args.bin} s")
     print("from [s] " + " ".join(f"{n:>8d}" for n in beads))
     for start in np.arange(args.start, args.stop, args.bin):
@@ -49,8 +52,10 @@ def main() -> None:
             inside = (mid >= start) & (mid < start + args.bin)
             cells.append(f"{accel[inside].max():8.2f}" if inside.any() else " " * 8)
         print(f"{start:8.2f} " + " ".join(cells))
-    for n, snatch, t_ss in summary:
-        print(f"{n} beads: snatch {snatch:.3f} s, time to steady state {t_ss:.3f} s")
+    for n, snatch, arrival_fps, metrics in summary:
+        print(f"{n} beads: snatch {snatch:.3f} s at {arrival_fps:.3f} ft/s, "
+              f"peak load {metrics['max_tension_lbf']:.1f} lbf at {metrics['max_tension_time_s']:.3f} s, "
+              f"time to steady state {metrics['t_steady_s']:.3f} s")
 
 
 if __name__ == "__main__":
