@@ -97,3 +97,22 @@ def test_the_hyperparameter_entries_that_cite_a_study_trial_hold_its_parameters(
         activation = policy_kwargs.get("activation_fn", nn.Tanh)  # SB3's default
         assert activation is expected["policy_kwargs"]["activation_fn"], env_id
         assert policy_kwargs["log_std_init"] == log_std_init and entry.get("use_sde", False) is use_sde, env_id
+
+
+def test_selection_check_flies_each_kept_model_past_the_scenarios_its_runs_were_chosen_on(tmp_path, capsys):
+    import json
+
+    study = SCRIPTS.parent / "runs" / "residual_study14"
+    module = load_script("selection_check")
+    assert module.evaluated_scenarios(study) == 20  # the default --skip: the study's --eval-episodes
+    out = tmp_path / "J.json"
+    assert module.main([str(study), "--skip", "199", "--jobs", "1", "--json", str(out)]) == 0
+    record = json.loads(out.read_text())
+    seeds = [k for k in record["J"] if k.startswith(f"{study}/seed_")]
+    assert record["skip"] == 199 and len(seeds) == 5 and all(len(v) == 1 for v in record["J"].values())
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0].startswith("validation scenarios 200-200 (1)")
+    mean = sum(record["J"][k][0] for k in seeds) / 5
+    assert f"mean J {mean:.4g} (" in printed[1]
+    with pytest.raises(SystemExit, match="leaves no validation scenario"):
+        module.main([str(study), "--skip", "200"])

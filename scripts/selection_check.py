@@ -1,0 +1,73 @@
+"""How far each seed's kept model carries: its mean J on validation scenarios no evaluation flew.
+
+``python scripts/selection_check.py STUDY [STUDY ...] [--skip K] [--jobs 2] [--json FILE]``
+
+A run keeps the checkpoint with the lowest mean J on the first ``--eval-episodes`` validation
+scenarios. A choice made on a few heavy-tailed scenarios can pick a checkpoint that is
+lucky on them. Each seed's kept model of each study (:mod:`agents.seeds` folders) flies the
+validation scenarios from ``--skip`` on (by default past the largest ``--eval-episodes`` of the
+studies' runs, so that no study saw them), beside the distribution-wide taper. Printed: each
+seed's mean J, and each study's mean and IQM over seeds with 95 % stratified-bootstrap
+intervals (``rliable``), its median and worst seed. Validation only: never the test set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from agents.evaluate import episode_J
+from agents.robustness import PolicyEntry, fly_all
+from agents.scenarios import scenario_set
+from agents.seeds import interval_estimates, kept_models
+
+YARDSTICK = "taper:distribution"
+
+
+def evaluated_scenarios(study: Path) -> int:
+    """The most scenarios any run of a study evaluated on (its ``--eval-episodes``)."""
+    counts = [len(json.loads(f.read_text())["scenarios"]) for f in study.glob("seed_*/*/*/evaluations.json")]
+    if not counts:
+        raise SystemExit(f"no seed_*/<algo>/<env>_1/evaluations.json under {study}")
+    return max(counts)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Fly and print (module docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("studies", type=Path, nargs="+", help="folders of agents.seeds studies")
+    parser.add_argument("--skip", type=int, default=None,
+                        help="validation scenarios left out from the start (default: the most any run evaluated on)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--json", type=Path, default=None, help="save each policy's J per scenario here")
+    args = parser.parse_args(argv)
+    skip = args.skip if args.skip is not None else max(evaluated_scenarios(s) for s in args.studies)
+    scenarios = scenario_set("validation")[skip:]
+    if not scenarios:
+        raise SystemExit(f"--skip {skip} leaves no validation scenario")
+    entries = [PolicyEntry(YARDSTICK, YARDSTICK)]
+    entries += [PolicyEntry(f"{study}/{seed}", str(model))
+                for study in args.studies for seed, model in kept_models(study)]
+    flown = fly_all(entries, scenarios, jobs=args.jobs)
+    scores = {e.label: np.array([episode_J(x) for x in f]) for e, f in zip(entries, flown, strict=True)}
+    print(f"validation scenarios {skip + 1}-{skip + len(scenarios)} ({len(scenarios)}); "
+          f"{YARDSTICK}: mean J {scores[YARDSTICK].mean():.4g}")
+    for study in args.studies:
+        rows = np.array([v for k, v in scores.items() if k.startswith(f"{study}/")])
+        est = interval_estimates(rows)
+        per_seed = rows.mean(axis=1)
+        print(f"{study}: mean J {est['mean']['value']:.4g} ({est['mean']['low']:.4g}-{est['mean']['high']:.4g}), "
+              f"IQM {est['iqm']['value']:.4g} ({est['iqm']['low']:.4g}-{est['iqm']['high']:.4g}), "
+              f"median seed {np.median(per_seed):.4g}, worst seed {per_seed.max():.4g}; seeds "
+              + ", ".join(f"{m:.4g}" for m in per_seed))
+    if args.json:
+        record = {"skip": skip, "J": {k: v.tolist() for k, v in scores.items()}}
+        args.json.write_text(json.dumps(record, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
