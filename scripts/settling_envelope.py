@@ -1,7 +1,7 @@
 """How the follower's swings after the snatch decay, at several bead counts: the envelope behind a time to steady state.
 
 ``python scripts/settling_envelope.py --case validation:2 --law none --beads 200,400,800
-[--model material] [--from 5 --to 17 --bin 0.5]`` flies one case of the bead-count study
+[--model material] [--from 5 --to 17 --bin 0.5] [--step-scale 1]`` flies one case of the bead-count study
 (``python -m agents.bead_count``) at each count and prints, for each bin of ``--bin``
 seconds, the largest relative acceleration of follower and lead [g], averaged over the
 objective's window as the time to steady state reads it (:func:`tether_env.metrics.relative_acceleration_g`),
@@ -30,6 +30,9 @@ def main() -> None:
     parser.add_argument("--from", dest="start", type=float, default=5.0, help="first bin's start [s]")
     parser.add_argument("--to", dest="stop", type=float, default=17.0, help="last bin's end [s]")
     parser.add_argument("--bin", type=float, default=0.5, help="bin width [s]")
+    parser.add_argument("--step-scale", type=float, default=1.0,
+                        help="the physics step as a fraction of the stable step (default 1), to tell time-step "
+                             "error from the bead count's")
     args = parser.parse_args()
     spec, _, index = args.case.partition(":")
     cases = dict(bead_count.cases(spec, int(index) + 1 if index else None))
@@ -38,13 +41,14 @@ def main() -> None:
     traces, summary = [], []
     for n in beads:
         scenario = bead_count.with_model(cases[args.case], args.model).replace(n_beads=n)
-        result = te.simulate(bead_count.make_law(args.law, args.model), scenario)
+        result = te.simulate(bead_count.make_law(args.law, args.model), scenario, step_scale=args.step_scale)
         relative_velocity = result.follower_velocity_fps - result.lead_velocity_fps
         traces.append(relative_acceleration_g(result.time_s, relative_velocity, window))
         before = result.time_s < result.snatch_time_s
         arrival_fps = float(result.payout_rate_fps[before][-1]) if before.any() else float("nan")
         summary.append((n, result.snatch_time_s, arrival_fps, result.metrics))
-    print(f"{args.case}, {args.law}, {args.model}: largest relative acceleration [g] in each {args.bin} s")
+    print(f"{args.case}, {args.law}, {args.model}, step scale {args.step_scale:g}: "
+          f"largest relative acceleration [g] in each {args.bin} s")
     print("from [s] " + " ".join(f"{n:>8d}" for n in beads))
     for start in np.arange(args.start, args.stop, args.bin):
         cells = []
