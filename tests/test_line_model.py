@@ -199,7 +199,8 @@ def assert_converged(rows: dict, law: str, coarse: int, fine: int, factor: float
 
 KNIFE_EDGE = pytest.mark.xfail(
     strict=True,
-    reason="the LLM designed at 100 beads moves 182, 206, 215 lbf at 100, 200, 400 beads: not yet redesigned",
+    reason="a knife-edge design: the LLM designed at 100 beads brings the line to full length at 0.03 ft/s there and "
+    "at 3.65 and 4.48 ft/s at 200 and 400 beads, so its load moves 182, 206, 215 lbf (docs/convergence.md)",
 )
 
 
