@@ -8,7 +8,9 @@ lucky on them. Each seed's kept model of each study (:mod:`agents.seeds` folders
 validation scenarios from ``--skip`` on (by default past the largest ``--eval-episodes`` of the
 studies' runs, so that no study saw them), beside the distribution-wide taper. Printed: each
 seed's mean J, and each study's mean and IQM over seeds with 95 % stratified-bootstrap
-intervals (``rliable``), its median and worst seed. Validation only: never the test set.
+intervals (``rliable``), its median and worst seed; then, from each run's own record, how
+many of its evaluations were below the taper on the scenarios they flew and the highest
+mean J of any. Validation only: never the test set.
 """
 
 from __future__ import annotations
@@ -33,6 +35,22 @@ def evaluated_scenarios(study: Path) -> int:
     if not counts:
         raise SystemExit(f"no seed_*/<algo>/<env>_1/evaluations.json under {study}")
     return max(counts)
+
+
+def evaluation_record(study: Path) -> str:
+    """How many evaluations of a study's runs were below the taper on their own scenarios, and the highest mean J."""
+    below = total = 0
+    highest = (-np.inf, "")
+    for file in sorted(study.glob("seed_*/*/*/evaluations.json")):
+        record = json.loads(file.read_text())
+        taper = float(np.mean(record["baselines"][YARDSTICK]["objective_J"]))
+        seed = file.relative_to(study).parts[0]
+        for evaluation in record["evaluations"]:
+            total += 1
+            below += evaluation["objective_J_mean"] < taper
+            highest = max(highest, (evaluation["objective_J_mean"], f"{seed} at {evaluation['timesteps']} steps"))
+    return (f"{below} of {total} evaluations below {YARDSTICK} on their scenarios; "
+            f"highest mean J {highest[0]:.4g} ({highest[1]})")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
               f"IQM {est['iqm']['value']:.4g} ({est['iqm']['low']:.4g}-{est['iqm']['high']:.4g}), "
               f"median seed {np.median(per_seed):.4g}, worst seed {per_seed.max():.4g}; seeds "
               + ", ".join(f"{m:.4g}" for m in per_seed))
+        print(f"  {evaluation_record(study)}")
     if args.json:
         record = {"skip": skip, "J": {k: v.tolist() for k, v in scores.items()}}
         args.json.write_text(json.dumps(record, indent=1) + "\n")

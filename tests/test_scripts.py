@@ -114,5 +114,25 @@ def test_selection_check_flies_each_kept_model_past_the_scenarios_its_runs_were_
     assert printed[0].startswith("validation scenarios 200-200 (1)")
     mean = sum(record["J"][k][0] for k in seeds) / 5
     assert f"mean J {mean:.4g} (" in printed[1]
+    assert printed[2] == ("  48 of 75 evaluations below taper:distribution on their scenarios; "
+                          "highest mean J 1.029 (seed_1 at 60000 steps)")
     with pytest.raises(SystemExit, match="leaves no validation scenario"):
         module.main([str(study), "--skip", "200"])
+
+
+def test_evaluating_on_more_scenarios_leaves_the_training_as_it_was():
+    """``runs/residual_eval50``: ``runs/residual_study14`` evaluated on 50 scenarios, not 20 (docs/training.md)."""
+    import json
+    import zipfile
+
+    runs = SCRIPTS.parent / "runs"
+    for seed in range(5):
+        run = f"seed_{seed}/ppo/TetherReelResidualRandom-v1_1"
+        twenty, fifty = (json.loads((runs / study / run / "evaluations.json").read_text())["evaluations"]
+                         for study in ("residual_study14", "residual_eval50"))
+        assert [e["timesteps"] for e in twenty] == [e["timesteps"] for e in fifty]
+        assert all(len(b["objective_J"]) == 50 and b["objective_J"][:20] == a["objective_J"]
+                   for a, b in zip(twenty, fifty, strict=True))
+        final = [zipfile.ZipFile(runs / study / run / "rl_model_301056_steps.zip").read("policy.pth")
+                 for study in ("residual_study14", "residual_eval50")]
+        assert final[0] == final[1]
