@@ -5,7 +5,7 @@
 
 Each entry of ``--policies`` is a specification as in :mod:`agents.evaluate` (``none``,
 ``llm``, ``lrm``, ``taper``, ``LAW:NAME`` for a saved design, or a trained model ``.zip``),
-optionally labelled ``LABEL=SPEC`` (``ppo=models/ppo.zip``); the label defaults to the
+optionally labelled ``LABEL=SPEC`` (``residual=models/residual.zip``); the label defaults to the
 specification. A SPEC that is a folder is a study of :mod:`agents.seeds`
 (``rate=logs/seeds/rate``): each seed's kept model is a policy ``LABEL/seed_S`` of the
 tables, and the sweeps' figures draw the seeds as one line, their median, in a band from
@@ -201,7 +201,7 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
     Parameters
     ----------
     text : str or sequence of str
-        ``"none,llm:design_point,ppo=models/ppo.zip"`` or the entries as a list. A SPEC that
+        ``"none,llm:design_point,residual=models/residual.zip"`` or the entries as a list. A SPEC that
         is a folder is a study of :mod:`agents.seeds`: one entry ``LABEL/seed_S`` per seed.
 
     Returns
@@ -512,7 +512,9 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
     ]
     if any_failed:
         handles.append(Line2D([], [], color="0.3", linestyle="none", marker="x", label="diverged (top edge)"))
-    ncol = min(len(handles), 5)
+    # as many columns as the longest label leaves room for across the 10 in width (about 0.075 in a character)
+    widest = max(len(h.get_label()) for h in handles)
+    ncol = max(1, min(len(handles), int(9.5 // (0.075 * widest + 0.6))))
     rows = -(-len(handles) // ncol)
     height = 7.0 + 0.28 * rows  # the legend's rows below the panels, clear of their axis labels
     fig.set_size_inches(10.0, height)
@@ -572,7 +574,7 @@ def robustness(
     Parameters
     ----------
     policies : str or sequence
-        ``"none,llm,ppo=models/ppo.zip"``, its entries, or :class:`PolicyEntry` objects.
+        ``"none,llm,residual=models/residual.zip"``, its entries, or :class:`PolicyEntry` objects.
     out_dir : str or Path
         Folder of the outputs (made if needed).
     points : int
