@@ -22,11 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from agents.evaluate import episode_J
+from agents.report import YARDSTICK
 from agents.robustness import PolicyEntry, fly_all
 from agents.scenarios import scenario_set
 from agents.seeds import interval_estimates, kept_models
-
-YARDSTICK = "taper:distribution"
 
 
 def evaluated_scenarios(study: Path) -> int:
