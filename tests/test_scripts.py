@@ -136,3 +136,23 @@ def test_evaluating_on_more_scenarios_leaves_the_training_as_it_was():
         final = [zipfile.ZipFile(runs / study / run / "rl_model_301056_steps.zip").read("policy.pth")
                  for study in ("residual_study14", "residual_eval50")]
         assert final[0] == final[1]
+
+
+def test_steady_time_sensitivity_flies_each_count_at_each_perturbation(capsys):
+    import tether_env as te
+    from agents import bead_count
+
+    module = load_script("steady_time_sensitivity")
+    module.main(["--case", "design_point", "--law", "none", "--beads", "10,12", "--perturbations", "0,1e-6",
+                 "--jobs", "1"])
+    out = capsys.readouterr().out.splitlines()
+    rows = [line.split() for line in out[2:6]]
+    assert [(int(r[0]), float(r[1])) for r in rows] == [(10, 0.0), (10, 1e-6), (12, 0.0), (12, 1e-6)]
+    scenario = bead_count.with_model(te.Scenario(), "material").replace(n_beads=10)
+    nominal = te.simulate(te.make_law("none"), scenario).metrics
+    assert float(rows[0][4]) == pytest.approx(nominal["t_steady_s"], abs=1e-3)
+    assert float(rows[0][2]) == pytest.approx(nominal["max_tension_lbf"], rel=1e-10)
+    load_10 = [float(r[2]) for r in rows[:2]]
+    assert load_10[0] != load_10[1] and load_10[1] == pytest.approx(load_10[0], rel=1e-4)
+    assert out[-2].startswith("10 beads, spread: load ") and out[-1].startswith("12 beads, spread: load ")
+
