@@ -156,3 +156,18 @@ def test_steady_time_sensitivity_flies_each_count_at_each_perturbation(capsys):
     assert load_10[0] != load_10[1] and load_10[1] == pytest.approx(load_10[0], rel=1e-4)
     assert out[-2].startswith("10 beads, spread: load ") and out[-1].startswith("12 beads, spread: load ")
 
+
+def test_command_range_reads_the_residuals_scale_before_the_snatch(capsys):
+    module = load_script("command_range")
+    module.main(["--policy", str(SCRIPTS.parent / "models" / "residual.zip"), "--first", "3", "--n-beads", "10"])
+    out = capsys.readouterr().out.splitlines()
+    rows = [line.split() for line in out[2:5]]
+    for row in rows:
+        mean_a, low_a, high_a, mean_scale, low_scale, high_scale = (float(x) for x in row[5:11])
+        assert -1.0 <= low_a <= mean_a <= high_a <= 1.0
+        assert low_scale == pytest.approx(4.0**low_a, rel=1e-3) and high_scale == pytest.approx(4.0**high_a, rel=1e-3)
+        assert low_scale <= mean_scale <= high_scale
+    assert [line.split(":")[0] for line in out[5:]] == [
+        f"correlation of the mean action with log {name}" for name in ("mass_ratio", "drop_speed_fps", "drag_ratio")]
+    with pytest.raises(ValueError, match="must be a trained model"):
+        module.main(["--policy", "taper:distribution"])
