@@ -171,3 +171,31 @@ def test_command_range_reads_the_residuals_scale_before_the_snatch(capsys):
         f"correlation of the mean action with log {name}" for name in ("mass_ratio", "drop_speed_fps", "drag_ratio")]
     with pytest.raises(ValueError, match="must be a trained model"):
         module.main(["--policy", "taper:distribution"])
+
+
+def test_scheduled_taper_starts_from_the_taper_and_keeps_it_unless_the_search_beats_it(tmp_path, capsys):
+    import json
+
+    import numpy as np
+
+    import tether_env as te
+    from agents.scenarios import scenario_set
+    from tether_env.params import Scenario
+
+    module = load_script("scheduled_taper")
+    centre = Scenario(drop_speed_fps=600.0, mass_ratio=math.sqrt(0.005 * 0.05), drag_ratio=2.5)
+    assert module.features(centre) == pytest.approx([1.0, 0.0, 0.0, 0.0, 0.0], abs=1e-12)
+    taper = te.load_design("taper", "distribution")
+    assert module.scheduled_law(np.zeros(10), centre) == taper
+    light = centre.replace(mass_ratio=centre.mass_ratio / math.e)
+    assert module.scheduled_law(np.array([0.0, -0.5, 0, 0, 0]), light).r1 == pytest.approx(taper.r1 * math.exp(0.5))
+    out = tmp_path / "schedule.json"
+    record = module.main(["--train-size", "2", "--n-beads", "10", "--evals", "8", "--popsize", "4",
+                          "--validation-first", "2", "--jobs", "1", "--json", str(out)])
+    assert json.loads(out.read_text()) == json.loads(json.dumps(record))
+    assert record["search_mean_J"] <= record["taper_search_mean_J"]
+    first = scenario_set("validation", first=1, n_beads=100)[0]
+    assert record["taper_validation_J"][0] == te.simulate(taper, first).metrics["objective_J"]
+    assert len(record["validation_J"]) == 2 and len(record["weights"]) == 5
+    printed = capsys.readouterr().out
+    assert "validation 1-2: scheduled" in printed and "of the validation scenarios" in printed
