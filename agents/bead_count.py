@@ -129,6 +129,12 @@ def cases(spec: str, first: int | None) -> list[tuple[str, Scenario]]:
     return out
 
 
+def case(label: str) -> Scenario:
+    """The scenario of one case label of :func:`cases`: ``design_point`` or ``SPEC:i``."""
+    spec, _, index = label.partition(":")
+    return dict(cases(spec, int(index) + 1 if index else None))[label]
+
+
 def fly(
     model: str, law: str, label: str, scenario: Scenario, n_beads: int, reel_law: te.ReelLaw | None = None
 ) -> dict[str, Any]:

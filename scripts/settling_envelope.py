@@ -34,13 +34,11 @@ def main() -> None:
                         help="the physics step as a fraction of the stable step (default 1), to tell time-step "
                              "error from the bead count's")
     args = parser.parse_args()
-    spec, _, index = args.case.partition(":")
-    cases = dict(bead_count.cases(spec, int(index) + 1 if index else None))
     beads = [int(b) for b in args.beads.split(",")]
     window = te.ObjectiveParams().steady_window_s
     traces, summary = [], []
     for n in beads:
-        scenario = bead_count.with_model(cases[args.case], args.model).replace(n_beads=n)
+        scenario = bead_count.with_model(bead_count.case(args.case), args.model).replace(n_beads=n)
         result = te.simulate(bead_count.make_law(args.law, args.model), scenario, step_scale=args.step_scale)
         relative_velocity = result.follower_velocity_fps - result.lead_velocity_fps
         traces.append(relative_acceleration_g(result.time_s, relative_velocity, window))

@@ -25,9 +25,7 @@ COLUMNS = ("max_tension_lbf", "max_follower_accel_g", "t_steady_s", "objective_J
 
 def fly(case: str, law: str, model: str, n_beads: int, perturbation: float) -> dict[str, float]:
     """The metrics of ``case`` at ``n_beads`` with its drop speed times ``1 + perturbation``."""
-    spec, _, index = case.partition(":")
-    scenario = dict(bead_count.cases(spec, int(index) + 1 if index else None))[case]
-    scenario = bead_count.with_model(scenario, model).replace(n_beads=n_beads)
+    scenario = bead_count.with_model(bead_count.case(case), model).replace(n_beads=n_beads)
     scenario = scenario.replace(drop_speed_fps=scenario.drop_speed_fps * (1.0 + perturbation))
     metrics = te.simulate(bead_count.make_law(law, model), scenario).metrics
     return {name: float(metrics[name]) for name in COLUMNS}

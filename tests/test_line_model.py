@@ -243,3 +243,10 @@ def test_a_study_design_is_made_once_at_its_count_and_kept(tmp_path, monkeypatch
 
     monkeypatch.setattr(bead_count.te, "design", no_design)
     assert bead_count.make_law("llm:design_point@25", "material", tmp_path).design_parameters == law.design_parameters
+
+
+def test_a_case_label_names_its_scenario():
+    from agents.scenarios import scenario_set
+
+    assert bead_count.case("design_point") == te.Scenario()
+    assert bead_count.case("validation:3") == scenario_set("validation", first=4)[3]
