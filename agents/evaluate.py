@@ -4,8 +4,9 @@
 
 POLICY is ``none``, ``llm``, ``lrm`` or ``taper`` (default parameters: the paper's for LLM
 and LRM), ``llm:NAME``, ``lrm:NAME`` or ``taper:NAME`` (a saved design, such as
-``llm:distribution``; names in :mod:`tether_env.design`), or the path of a trained model
-(``.zip``).
+``llm:distribution``; names in :mod:`tether_env.design`), ``taper:scheduled`` (the taper
+with R1 set from the scenario's conditions, :mod:`tether_env.schedule`: privileged), or the
+path of a trained model (``.zip``).
 
 Every policy of an evaluation flies the same list of scenarios: ``--scenarios`` names it
 (:func:`agents.scenarios.scenario_set`: ``validation``, the default, ``test``,
@@ -42,11 +43,12 @@ import gymnasium as gym
 import numpy as np
 
 import tether_env  # noqa: F401  (registers the envs)
-from tether_env.design import law_from_spec
+from tether_env.design import passive_law_from_spec
 from tether_env.env import SCENARIO_SAMPLING_ARGUMENTS
 from tether_env.laws import ReelLaw
 from tether_env.metrics import DIVERGED_J
 from tether_env.params import Scenario
+from tether_env.schedule import PassiveLaw, ScheduledLaw
 
 from .baselines import LawPolicy, NoCommandPolicy
 from .scenarios import CONDITIONS, scenario_set
@@ -154,8 +156,8 @@ class PolicySpec:
 
     policy: Policy | None
     """The policy, or None for a fixed law that needs its env first (:class:`LawPolicy`, :class:`NoCommandPolicy`)."""
-    law: ReelLaw | None
-    """The fixed law, if the policy is one."""
+    law: PassiveLaw | None
+    """The fixed law (or scheduled law), if the policy is one."""
     env_id: str | None
     """The env a trained model was trained in (None: any)."""
     env_kwargs: dict[str, Any]
@@ -182,8 +184,10 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
         # the Zoo's --eval-env-kwargs replace the training's, not add to them
         env_kwargs = dict(config.get("eval_env_kwargs") or config.get("env_kwargs", {}))
         return PolicySpec(policy, None, config.get("env"), env_kwargs, spec)
-    law = law_from_spec(spec)
+    law = passive_law_from_spec(spec)
     if held:
+        if isinstance(law, ScheduledLaw):
+            raise ValueError(f"--held: {spec} is set per scenario, so it flies as the passive law only")
         return PolicySpec(None, law, None, {}, spec)
     return PolicySpec(None, law, None, {"passive_law": law, "interface": "brake_force"}, spec)
 
@@ -246,7 +250,7 @@ def evaluate(
     if spec.policy is not None:
         pol = spec.policy
     elif held:
-        assert spec.law is not None
+        assert isinstance(spec.law, ReelLaw)  # make_policy refuses a scheduled law held
         pol = LawPolicy(spec.law, env=env)
     else:
         pol = NoCommandPolicy(env)

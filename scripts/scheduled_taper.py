@@ -1,8 +1,8 @@
 """The distribution-wide taper with its deceleration scheduled on the scenario's conditions, searched by CMA-ES.
 
 ``python scripts/scheduled_taper.py [--train-size 48] [--n-beads 25] [--evals 240] [--popsize 8]
-[--seed 1] [--rate-cap] [--jobs 2] [--json PATH]`` gauges what knowing the scenario is worth to a
-passive law. The taper's R1 [ft/s^2] becomes ``R1 exp(w . f)``, with ``f = (1, log(m / m0),
+[--seed 1] [--rate-cap] [--jobs 2] [--json PATH] [--design-json PATH]`` gauges what knowing the
+scenario is worth to a passive law. The taper's R1 [ft/s^2] becomes ``R1 exp(w . f)``, with ``f = (1, log(m / m0),
 log(v / v0), log(d / d0), log(EA / EA0))`` of the mass ratio, drop speed, drag ratio and stiffness
 over the geometric centres of their training ranges (:class:`~tether_env.params.ScenarioRanges`);
 with ``--rate-cap`` the cap R2 [ft/s] gets a schedule of its own, ``R2 exp(u . f)``. ``w`` (and ``u``)
@@ -12,6 +12,9 @@ CMA-ES (``cma``) from zero, the taper itself, with a step of 0.3. The schedule f
 beside the taper, on the 200 validation scenarios at 100 beads, the count of every evaluation; the
 command prints the mean J over scenarios 1-200 and 51-200 (those the residual's checkpoints were
 not chosen on) and the share of scenarios where it beats the taper.
+
+With ``--design-json`` the R1 schedule is saved as the package's ``"taper:scheduled"``
+(:class:`tether_env.ScheduledLaw`; the features are :func:`tether_env.schedule.condition_features`).
 
 The schedule sees the conditions, as the residual's privileged variant does: a bound on what
 a policy that identifies them could get from the taper's shape, not a sensors-only brake.
@@ -36,42 +39,41 @@ from agents.pool import run_tasks
 from agents.scenarios import scenario_set
 from tether_env.design import DISTRIBUTION_SEED
 from tether_env.params import Scenario, ScenarioRanges
+from tether_env.schedule import CLIP, FEATURES, condition_features
 
 STEP = 0.3
 """CMA-ES's initial step in each weight [-]: a third of an e-fold of R1."""
-CLIP = 5.0
-"""Largest ``|w . f|`` applied [-], so that no weight drives R1 past e^5 times the taper's."""
-
-
-def features(scenario: Scenario) -> np.ndarray:
-    """``f`` of the module docstring: 1 and the log of each condition over its range's geometric centre."""
-    ranges = ScenarioRanges()
-
-    def centre(pair: tuple[float, float]) -> float:
-        return math.sqrt(pair[0] * pair[1])
-
-    return np.array([
-        1.0,
-        math.log(scenario.mass_ratio / centre(ranges.mass_ratio)),
-        math.log(scenario.drop_speed_fps / centre(ranges.drop_speed_fps)),
-        math.log(scenario.drag_ratio / centre(ranges.drag_ratio)),
-        math.log(scenario.tether_stiffness_lbf / (Scenario().tether_stiffness_lbf * centre(ranges.stiffness_factor))),
-    ])
+RATE_CAP_MAX_FPS = 1e4
+"""Largest cap R2 a ``--rate-cap`` schedule gives [ft/s]: the taper's own bound on R2."""
 
 
 def scheduled_law(weights: np.ndarray, scenario: Scenario) -> te.ReelLaw:
     """The taper with R1 (and, given ten weights, R2) scheduled on ``scenario``'s conditions."""
     taper = te.load_design("taper", "distribution")
-    f = features(scenario)
-    r1 = taper.r1 * math.exp(float(np.clip(f @ weights[:5], -CLIP, CLIP)))
-    r2 = taper.r2 * math.exp(float(np.clip(f @ weights[5:], -CLIP, CLIP))) if len(weights) > 5 else taper.r2
-    return replace(taper, r1=r1, r2=min(r2, 1e4))
+    law = te.ScheduledLaw(taper, {"r1": tuple(weights[:5])}).law_for(scenario)
+    if len(weights) == 5:
+        return law
+    r2 = taper.r2 * math.exp(float(np.clip(condition_features(scenario) @ weights[5:], -CLIP, CLIP)))
+    return replace(law, r2=min(r2, RATE_CAP_MAX_FPS))
 
 
 def fly(weights: np.ndarray, scenario: Scenario) -> float:
     """J of the scheduled taper on ``scenario``; a flight with no metrics counts as 1e30."""
     metrics = te.simulate(scheduled_law(weights, scenario), scenario).metrics
     return float(metrics["objective_J"]) if metrics is not None else 1e30
+
+
+def design_command(given: list[str]) -> str:
+    """The command that remakes a design: ``given`` less ``--json`` and ``--jobs``, which do not change it."""
+    kept, skip = [], False
+    for arg in given:
+        if skip:
+            skip = False
+        elif arg in ("--json", "--jobs"):
+            skip = True
+        elif not arg.startswith(("--json=", "--jobs=")):
+            kept.append(arg)
+    return " ".join(["python scripts/scheduled_taper.py", *kept])
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -86,6 +88,8 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--validation-first", type=int, default=None, help="the first K validation scenarios (all)")
     parser.add_argument("--jobs", type=int, default=2, help="flights at once")
     parser.add_argument("--json", type=Path, help="write the weights and every J here")
+    parser.add_argument("--design-json", type=Path,
+                        help="write the R1 schedule as a package design (tether_env/data/designs/taper_scheduled.json)")
     args = parser.parse_args(argv)
     given = list(sys.argv[1:] if argv is None else argv)
     train = ScenarioRanges().draw(args.train_size, DISTRIBUTION_SEED, Scenario(n_beads=args.n_beads))
@@ -118,6 +122,13 @@ def main(argv: list[str] | None = None) -> dict:
               "validation_J": scheduled.tolist(), "taper_validation_J": taper.tolist()}
     if args.json is not None:
         args.json.write_text(json.dumps(record, indent=1) + "\n")
+    if args.design_json is not None:
+        if args.rate_cap:
+            raise SystemExit("--design-json: the package's schedule is of R1 alone; leave out --rate-cap")
+        design = {"base_design": "taper:distribution", "features": list(FEATURES), "weights": {"r1": weights.tolist()},
+                  "search_mean_J": record["search_mean_J"], "n_search_scenarios": len(train),
+                  "search_n_beads": args.n_beads, "command": design_command(given)}
+        args.design_json.write_text(json.dumps(design, indent=1) + "\n")
     return record
 
 

@@ -182,17 +182,25 @@ def test_scheduled_taper_starts_from_the_taper_and_keeps_it_unless_the_search_be
     from agents.scenarios import scenario_set
     from tether_env.params import Scenario
 
+    from tether_env.schedule import condition_features
+
     module = load_script("scheduled_taper")
     centre = Scenario(drop_speed_fps=600.0, mass_ratio=math.sqrt(0.005 * 0.05), drag_ratio=2.5)
-    assert module.features(centre) == pytest.approx([1.0, 0.0, 0.0, 0.0, 0.0], abs=1e-12)
+    assert condition_features(centre) == pytest.approx([1.0, 0.0, 0.0, 0.0, 0.0], abs=1e-12)
     taper = te.load_design("taper", "distribution")
     assert module.scheduled_law(np.zeros(10), centre) == taper
     light = centre.replace(mass_ratio=centre.mass_ratio / math.e)
     assert module.scheduled_law(np.array([0.0, -0.5, 0, 0, 0]), light).r1 == pytest.approx(taper.r1 * math.exp(0.5))
-    out = tmp_path / "schedule.json"
-    record = module.main(["--train-size", "2", "--n-beads", "10", "--evals", "8", "--popsize", "4",
-                          "--validation-first", "2", "--jobs", "1", "--json", str(out)])
+    out, design = tmp_path / "schedule.json", tmp_path / "design.json"
+    given = ["--train-size", "2", "--n-beads", "10", "--evals", "8", "--popsize", "4", "--validation-first", "2",
+             "--jobs", "1", "--json", str(out), "--design-json", str(design)]
+    record = module.main(given)
     assert json.loads(out.read_text()) == json.loads(json.dumps(record))
+    saved = json.loads(design.read_text())  # the package's form: a ScheduledLaw on the taper, remade by its command
+    assert saved["base_design"] == "taper:distribution" and saved["weights"] == {"r1": record["weights"]}
+    assert saved["command"] == "python scripts/scheduled_taper.py " + " ".join(given[:10] + given[14:])
+    schedule = te.ScheduledLaw(taper, {"r1": tuple(saved["weights"]["r1"])})
+    assert schedule.law_for(light) == module.scheduled_law(np.array(record["weights"]), light)
     assert record["search_mean_J"] <= record["taper_search_mean_J"]
     first = scenario_set("validation", first=1, n_beads=100)[0]
     assert record["taper_validation_J"][0] == te.simulate(taper, first).metrics["objective_J"]

@@ -11,7 +11,7 @@ brake interfaces through which an action reaches the reel.
 
 from __future__ import annotations
 
-from .design import DesignResult, design, load_design
+from .design import DesignResult, design, load_design, load_schedule
 from .interfaces import BrakeForce, BrakeInterface, LawScale, RateSetpoint
 from .laws import LLM, LRM, ConstantBrake, NoBrake, ReelLaw, TaperedRateLimit, make_law
 from .params import (
@@ -26,6 +26,7 @@ from .params import (
     TetherParams,
 )
 from .registration import ENV_IDS, register_envs
+from .schedule import ScheduledLaw
 from .simulate import Deployment, DeploymentResult, SimulationDivergedError, simulate
 
 __version__ = "0.2.0"
@@ -54,11 +55,13 @@ __all__ = [
     "ReelParams",
     "Scenario",
     "ScenarioRanges",
+    "ScheduledLaw",
     "SimulationDivergedError",
     "TaperedRateLimit",
     "TetherParams",
     "design",
     "load_design",
+    "load_schedule",
     "make_law",
     "simulate",
 ]

@@ -108,12 +108,17 @@ a step count: an episode that has not reached the ground after ``max_flight_time
 | `control_interval_s` | 0.1              | time a command is held [s], in (0, 5], a whole number of physics steps |
 | `n_beads`            | 100              | tether beads, integer in [2, 2000] (replaces the scenario's)        |
 | `interface`          | `BrakeForce()`   | a :class:`~tether_env.interfaces.BrakeInterface`, its name or dict  |
-| `passive_law`        | `"none"`         | law at every physics step: a name, "LAW:NAME" or a ``ReelLaw``      |
+| `passive_law`        | `"none"`         | law at every physics step: a name, "LAW:NAME", a ``ReelLaw``, a schedule |
 | `observation`        | `"sensor"`       | `"sensor"` or `"privileged"`                                        |
 | `objective`          | the paper's      | :class:`~tether_env.params.ObjectiveParams`: J's constants          |
 | `max_flight_time_s`  | 300              | truncation by flight time [s], in (0, 1e4]                          |
 | `tail_beads`         | None             | None, or beads [2, 2000] of the settled end of a flight (`tail`)    |
 | `render_mode`        | None             | None, `"rgb_array"` or `"human"`                                    |
+
+A scheduled passive law (``"taper:scheduled"`` or a :class:`~tether_env.schedule.ScheduledLaw`)
+sets its parameters from each scenario's conditions at reset: ``env.passive_law`` is the
+law of the current episode. It reads the conditions, so it is privileged, whatever the
+observation.
 
 Every bad argument raises ``ValueError`` naming it, an unknown one too.
 ``reset(options={"scenario": s})`` flies scenario ``s`` (its bead count replaced by
@@ -136,11 +141,11 @@ import numpy as np
 from gymnasium import spaces
 
 from . import physics as dyn
-from .design import law_from_spec
+from .design import passive_law_from_spec
 from .interfaces import BrakeForce, BrakeInterface, interface_from_spec
-from .laws import ReelLaw
 from .metrics import DIVERGED_J, compute_metrics, objective_term
 from .params import ObjectiveParams, Scenario, ScenarioRanges, check_range
+from .schedule import PassiveLaw, law_for
 from .simulate import Deployment, SimulationDivergedError, nominal_impact_ft
 from .tail import TailFlight, check_tail_beads, nominal_impact_with_tail_ft, tail_result
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
@@ -189,7 +194,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         control_interval_s: float = 0.1,
         n_beads: int = 100,
         interface: BrakeInterface | str | dict | None = None,
-        passive_law: str | ReelLaw = "none",
+        passive_law: str | PassiveLaw = "none",
         observation: str = "sensor",
         objective: ObjectiveParams | None = None,
         max_flight_time_s: float = 300.0,
@@ -219,13 +224,15 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         try:
-            self.passive_law = law_from_spec(passive_law)
+            self.passive_schedule = passive_law_from_spec(passive_law)
         except ValueError as err:
             raise ValueError(f"passive_law: {err}") from None
+        self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
+        self.passive_law = law_for(self.passive_schedule, self.base_scenario)
+        """The passive law of the current episode (``passive_schedule``'s law for its scenario)."""
         self.interface = interface_from_spec(interface if interface is not None else BrakeForce())
         self.interface.check(self.passive_law)
 
-        self.base_scenario = (scenario if scenario is not None else Scenario()).replace(n_beads=n_beads)
         self.randomize = randomize
         self.ranges = ranges if ranges is not None else ScenarioRanges()
         self.design_point_fraction = float(design_point_fraction)
@@ -286,6 +293,7 @@ class TetherReelEnv(gym.Env[np.ndarray, np.ndarray]):
             self.scenario = self.ranges.sample(self.np_random, self.base_scenario)
         else:
             self.scenario = self.base_scenario
+        self.passive_law = law_for(self.passive_schedule, self.scenario)
         self.sim = Deployment(self.scenario, self.passive_law)
         self._rest = None
         if self.control_interval_s < self.sim.dt * (1 - 1e-9):

@@ -35,6 +35,7 @@ from scipy.optimize import minimize
 from ..laws import LAWS, ReelLaw, make_law
 from ..metrics import DIVERGED_J
 from ..params import ObjectiveParams, Scenario, ScenarioRanges
+from ..schedule import PassiveLaw, ScheduledLaw
 from ..simulate import SimulationDivergedError, simulate
 
 DESIGN_POINTS: dict[str, dict[str, float]] = {
@@ -216,6 +217,40 @@ def law_from_spec(spec: str | ReelLaw) -> ReelLaw:
         f"law must be a ReelLaw, one of ['none', 'llm', 'lrm', 'taper'] or 'LAW:NAME' with LAW in "
         f"{list(DESIGNABLE_LAWS)} and NAME in {list(DESIGN_NAMES)}, got {spec!r}"
     )
+
+
+def load_schedule(law: str = "taper", name: str = "scheduled") -> ScheduledLaw:
+    """A saved schedule of the package: ``tether_env/data/designs/<law>_<name>.json``.
+
+    The file names its base design (``"taper:distribution"``) and the weights of each
+    scheduled parameter (:class:`~tether_env.schedule.ScheduledLaw`), and stores the command
+    that made it.
+    """
+    path = resources.files("tether_env").joinpath(f"data/designs/{law}_{name}.json")
+    if not path.is_file():
+        raise ValueError(f"no saved schedule {law}_{name}; make it with: python scripts/scheduled_taper.py "
+                         f"--design-json tether_env/data/designs/{law}_{name}.json")
+    data = json.loads(path.read_text())
+    base_law, base_name = data["base_design"].split(":", 1)
+    weights = {p: tuple(float(x) for x in w) for p, w in data["weights"].items()}
+    return ScheduledLaw(load_design(base_law, base_name), weights, name=f"{law}:{name}")
+
+
+SCHEDULES = ("taper:scheduled",)
+"""The package's saved schedules, as passive-law specifications."""
+
+
+def passive_law_from_spec(spec: str | PassiveLaw) -> PassiveLaw:
+    """A passive law: any of :func:`law_from_spec`'s, a schedule of :data:`SCHEDULES` or a ScheduledLaw.
+
+    ``"taper:scheduled"`` loads with :func:`load_schedule`; a
+    :class:`~tether_env.schedule.ScheduledLaw` is taken as it is.
+    """
+    if isinstance(spec, ScheduledLaw):
+        return spec
+    if isinstance(spec, str) and spec in SCHEDULES:
+        return load_schedule(*spec.split(":", 1))
+    return law_from_spec(spec)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
