@@ -1,7 +1,7 @@
 """The learned brakes against the fixed laws and the oracle, reported as the field reports RL results.
 
 ``python -m agents.report --controllers LABEL=PATH[,LABEL=PATH...] [--laws SPEC,...]
-[--scenarios test] [--first K] [--oracle docs/oracle/oracle.json] [--n-beads 100]
+[--privileged-laws SPEC,...] [--scenarios test] [--first K] [--oracle docs/oracle/oracle.json] [--n-beads 100]
 [--jobs 2] [--ray ADDRESS] [--out docs/report]``
 
 A *controller* is one training configuration trained with several seeds. ``PATH`` is a
@@ -25,6 +25,10 @@ scenarios), so a rerun flies only what changed. From them, for each controller a
   median and worst seed's mean J;
 - the win rate (the fraction of seed-scenario pairs with a lower J) against each fixed law
   and against the best fixed law on each scenario;
+- beside the fixed laws, the *privileged* laws (``--privileged-laws``, by default
+  ``taper:scheduled``, the taper with R1 set from the scenario's conditions,
+  :mod:`tether_env.schedule`): every figure, and a column of the win rates, but never the
+  best fixed law, which is drawn from the passive designs alone;
 - the regret against the oracle (:mod:`agents.oracle`, on the scenarios its file covers):
   ``J - J_oracle`` and ``J / J_oracle``, as a distribution, and how often it beats it;
 - the mean of each of J's four terms (Eq. 15), to say where a difference lies, and the
@@ -68,6 +72,9 @@ from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept
 DEFAULT_LAWS = ("llm:distribution", "lrm:distribution", "taper:distribution",
                 "llm:design_point", "lrm:design_point", "taper:design_point")
 """The fixed laws of the report: each designable law designed over the distribution and at the design point."""
+PRIVILEGED_LAWS = ("taper:scheduled",)
+"""The report's scheduled laws: set per scenario from its conditions, so flown beside the fixed laws, not among
+the passive designs a controller's "best fixed law" is drawn from."""
 YARDSTICK = "taper:distribution"
 """The fixed law the targets measure against: the best distribution-wide design."""
 DESIGN_POINT_LAW = "llm:design_point"
@@ -76,6 +83,8 @@ TERMS = ("J_accel", "J_steady", "J_load", "J_miss")
 """J's four terms (Eq. 15)."""
 RATIO_AXIS_MAX = 20.0
 """Right end of ``regret.png``'s axis of ``J / J_oracle``: the laws far off the oracle run past it."""
+LAW_KINDS = ("fixed law", "privileged law")
+"""The ``kind`` of a law in ``report.json``: a passive design, or a scheduled one that reads the conditions."""
 OUT_DIR = Path("docs/report")
 
 
@@ -209,10 +218,15 @@ def oracle_J(oracle: dict[str, Any], scenarios: Sequence[dict[str, float]]) -> n
 
 
 def policy_figures(scores: np.ndarray, terms: dict[str, np.ndarray], laws: dict[str, np.ndarray],
-                   oracle: np.ndarray | None, conditions: dict[str, np.ndarray], seed_names: Sequence[str]) -> dict:
-    """Every figure of one policy from its seeds-by-scenarios J matrix (see the module docstring)."""
+                   oracle: np.ndarray | None, conditions: dict[str, np.ndarray], seed_names: Sequence[str],
+                   best_of: Sequence[str] | None = None) -> dict:
+    """Every figure of one policy from its seeds-by-scenarios J matrix (see the module docstring).
+
+    The best fixed law on each scenario is drawn from ``best_of`` (default: every law of ``laws``).
+    """
     per_seed = scores.mean(axis=1)
-    best_fixed = np.min(np.stack(list(laws.values())), axis=0) if laws else np.full(scores.shape[1], np.inf)
+    pool = [laws[n] for n in (laws if best_of is None else best_of) if n in laws]
+    best_fixed = np.min(np.stack(pool), axis=0) if pool else np.full(scores.shape[1], np.inf)
     out: dict[str, Any] = {
         "seeds": list(seed_names),
         "objective_J": interval_estimates(scores),
@@ -284,7 +298,7 @@ def against_laws(report: dict[str, Any]) -> dict[str, dict[str, dict[str, Any]]]
     overlap. ``seeds_below_mean``: how many seeds have a mean J below the law's.
     """
     policies = report["policies"]
-    laws = [n for n, p in policies.items() if p["kind"] == "fixed law"]
+    laws = [n for n, p in policies.items() if p["kind"] in LAW_KINDS]
     out: dict[str, dict[str, dict[str, Any]]] = {}
     for name, p in policies.items():
         if p["kind"] != "controller":
@@ -301,8 +315,10 @@ def against_laws(report: dict[str, Any]) -> dict[str, dict[str, dict[str, Any]]]
 
 
 def build_report(controllers: Sequence[Controller], laws: Sequence[str], flights: dict[str, dict[str, Any]],
-                 oracle: dict[str, Any] | None, scenario_spec: str) -> dict[str, Any]:
-    """Every figure of ``report.json`` from the flights."""
+                 oracle: dict[str, Any] | None, scenario_spec: str, privileged: Sequence[str] = ()) -> dict[str, Any]:
+    """Every figure of ``report.json`` from the flights: the fixed ``laws`` and the ``privileged`` scheduled ones."""
+    passive = list(laws)
+    laws = [*passive, *privileged]
     groups = {c.label: [f"{c.label}/{s}" for s in c.seeds] for c in controllers} | {law: [law] for law in laws}
     first = flights[groups[laws[0]][0]]["flights"]
     scenarios = [f["scenario"] for f in first]
@@ -316,9 +332,10 @@ def build_report(controllers: Sequence[Controller], laws: Sequence[str], flights
                  for t in TERMS}
         seeds = [lab.split("/", 1)[-1] for lab in labels]
         policies[name] = policy_figures(scores, terms, {k: v for k, v in law_J.items() if k != name},
-                                        oracle_scores, conditions, seeds)
+                                        oracle_scores, conditions, seeds, best_of=passive)
         policies[name]["design_point_J"] = [flights[lab]["design_point"]["objective_J"] for lab in labels]
-        policies[name]["kind"] = "fixed law" if name in laws else "controller"
+        policies[name]["kind"] = ("fixed law" if name in passive else "privileged law" if name in privileged
+                                  else "controller")
     learned = [c for c in controllers if c.validation_J is not None]
     report: dict[str, Any] = {
         "scenarios": scenario_spec, "n_scenarios": len(scenarios), "bootstrap_reps": BOOTSTRAP_REPS,
@@ -350,7 +367,7 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{_g(q['value'])} ({_g(q['low'])}-{_g(q['high'])}) | {_g(p['pooled']['median'])} | "
                      f"{_g(p['pooled']['p90'])} | {_g(p['pooled']['worst'])} | {_g(p['worst_seed_J_mean'])} | "
                      f"{100 * p['win_rate_best_fixed']:.0f} % | {_g(float(np.mean(p['design_point_J'])))} |")
-    laws = [n for n, p in report["policies"].items() if p["kind"] == "fixed law"]
+    laws = [n for n, p in report["policies"].items() if p["kind"] in LAW_KINDS]
     lines += ["", "Win rate (fraction of seed-scenario pairs with a lower J) against each fixed law:", "",
               "| policy | " + " | ".join(f"`{law}`" for law in laws) + " |", "|---" * (len(laws) + 1) + "|"]
     for name, p in report["policies"].items():
@@ -440,6 +457,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.report", description=__doc__.splitlines()[0])
     parser.add_argument("--controllers", default="", help="LABEL=PATH,...: a seeds study folder or a model .zip each")
     parser.add_argument("--laws", default=",".join(DEFAULT_LAWS), help="fixed laws (default: %(default)s)")
+    parser.add_argument("--privileged-laws", default=",".join(PRIVILEGED_LAWS),
+                        help="scheduled laws flown beside them, not among the best fixed law's (default: %(default)s)")
     parser.add_argument("--scenarios", default="test", help="scenario set (default test, the sealed one)")
     parser.add_argument("--first", type=int, default=None, help="the first K scenarios of the set")
     parser.add_argument("--oracle", type=Path, default=Path("docs/oracle/oracle.json"),
@@ -453,20 +472,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         controllers = parse_controllers(args.controllers)
         laws = [law.strip() for law in args.laws.split(",") if law.strip()]
+        privileged = [law.strip() for law in args.privileged_laws.split(",") if law.strip()]
         if not laws:
             raise ValueError("--laws: at least one fixed law is needed as a yardstick")
     except ValueError as err:
         parser.error(str(err))
     entries = [PolicyEntry(f"{c.label}/{s}", m) for c in controllers for s, m in zip(c.seeds, c.models, strict=True)]
-    entries += [PolicyEntry(law, law) for law in laws]
+    entries += [PolicyEntry(law, law) for law in (*laws, *privileged)]
     args.out.mkdir(parents=True, exist_ok=True)
     flights = fly_policies(entries, args.scenarios, args.first, args.n_beads, args.out, args.jobs, args.ray)
     oracle = json.loads(args.oracle.read_text()) if args.oracle.is_file() else None
-    report = build_report(controllers, laws, flights, oracle, args.scenarios)
+    report = build_report(controllers, laws, flights, oracle, args.scenarios, privileged)
     report["command"] = " ".join(["python -m agents.report", *(argv if argv is not None else sys.argv[1:])])
     (args.out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     (args.out / "report.md").write_text(markdown(report))
-    groups = {c.label: [f"{c.label}/{s}" for s in c.seeds] for c in controllers} | {law: [law] for law in laws}
+    groups = {c.label: [f"{c.label}/{s}" for s in c.seeds] for c in controllers}
+    groups |= {law: [law] for law in (*laws, *privileged)}
     oracle_scores = None if oracle is None else np.array([r["oracle_J"] for r in oracle["scenarios"]])
     figures(report, flights, groups, args.out, oracle_scores)
     print(markdown(report), end="")

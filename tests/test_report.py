@@ -21,6 +21,8 @@ def test_figures_of_a_score_matrix():
     assert out["per_seed_J_mean"] == pytest.approx([7 / 3, 2.0]) and out["worst_seed_J_mean"] == pytest.approx(7 / 3)
     assert out["win_rate"] == {"a": pytest.approx(2 / 6), "b": pytest.approx(4 / 6)}
     assert out["win_rate_best_fixed"] == pytest.approx(1 / 6)  # best fixed: 0.5, 2, 2
+    only_a = report.policy_figures(scores, {"J_load": scores}, laws, None, conditions, ["s0", "s1"], best_of=["a"])
+    assert only_a["win_rate_best_fixed"] == pytest.approx(2 / 6) and only_a["win_rate"] == out["win_rate"]
     ratio = np.array([1.0, 0.5, 3.0, 0.5])
     assert out["regret"]["ratio"]["mean"] == pytest.approx(ratio.mean())
     assert out["regret"]["ratio"]["worst"] == pytest.approx(3.0)
@@ -50,7 +52,10 @@ def test_a_tiny_report_end_to_end_and_its_flights_are_kept(tmp_path, monkeypatch
     assert out["best_learned"] == "residual" and out["n_scenarios"] == 2
     assert out["oracle"]["J_mean"] == pytest.approx(0.1)
     assert {t["target"].split()[0] for t in out["targets"]} == {"mean", "upper", "wins", "J"}
-    assert set(out["policies"]) == {"residual", "taper:distribution", "llm:design_point"}
+    assert set(out["policies"]) == {"residual", "taper:distribution", "llm:design_point", "taper:scheduled"}
+    assert out["policies"]["taper:scheduled"]["kind"] == "privileged law"
+    assert "taper:scheduled" in out["policies"]["residual"]["win_rate"]
+    assert "taper:scheduled" in out["against_laws"]["residual"]
     for name in ("report.md", "performance_profile.png", "regret.png"):
         assert (tmp_path / "out" / name).is_file()
 
