@@ -84,3 +84,16 @@ def test_the_env_flies_the_schedules_law_for_each_scenario_as_simulate_does():
         assert info["metrics"]["objective_J"] == pytest.approx(want["objective_J"], rel=1e-9)
     assert laws[0] != laws[1]  # the law moved with the scenario
     assert isinstance(tether_env.make_law(schedule.law_for(Scenario())), tether_env.TaperedRateLimit)
+
+
+def test_evaluate_flies_the_schedule_as_a_passive_law_and_refuses_to_hold_it():
+    from agents.evaluate import evaluate
+
+    cases = [Scenario(n_beads=10, mass_ratio=0.006), Scenario(n_beads=10, mass_ratio=0.04)]
+    out = evaluate("taper:scheduled", cases, env_kwargs={"n_beads": 10})
+    schedule = load_schedule()
+    want = [simulate(schedule.law_for(s), s).metrics["objective_J"] for s in cases]
+    assert [e["metrics"]["objective_J"] for e in out["episodes"]] == pytest.approx(want, rel=1e-9)
+    assert out["mode"] == "passive law"
+    with pytest.raises(ValueError, match="--held"):
+        evaluate("taper:scheduled", cases, held=True)
