@@ -181,7 +181,6 @@ def test_scheduled_taper_starts_from_the_taper_and_keeps_it_unless_the_search_be
     import tether_env as te
     from agents.scenarios import scenario_set
     from tether_env.params import Scenario
-
     from tether_env.schedule import condition_features
 
     module = load_script("scheduled_taper")
