@@ -5,8 +5,9 @@
 POLICY is ``none``, ``llm``, ``lrm`` or ``taper`` (default parameters: the paper's for LLM
 and LRM), ``llm:NAME``, ``lrm:NAME`` or ``taper:NAME`` (a saved design, such as
 ``llm:distribution``; names in :mod:`tether_env.design`), ``taper:scheduled`` (the taper
-with R1 set from the scenario's conditions, :mod:`tether_env.schedule`: privileged), or the
-path of a trained model (``.zip``).
+with R1 set from the scenario's conditions, :mod:`tether_env.schedule`: privileged), the
+path of a trained model (``.zip``), or ``slew:D:MODEL.zip``, a trained model whose action moves
+at most ``D`` per control step (:mod:`agents.slew`).
 
 Every policy of an evaluation flies the same list of scenarios: ``--scenarios`` names it
 (:func:`agents.scenarios.scenario_set`: ``validation``, the default, ``test``,
@@ -35,7 +36,7 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -52,6 +53,7 @@ from tether_env.schedule import PassiveLaw, ScheduledLaw
 
 from .baselines import LawPolicy, NoCommandPolicy
 from .scenarios import CONDITIONS, scenario_set
+from .slew import SlewLimitedPolicy, parse_slew
 
 SUMMARY_KEYS = (
     "objective_J",
@@ -175,6 +177,12 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
     """
     if not isinstance(spec, str):
         return PolicySpec(spec, None, None, {}, getattr(spec, "name", type(spec).__name__))
+    if (slew := parse_slew(spec)) is not None:
+        max_change, model = slew
+        if Path(model).suffix != ".zip":
+            raise ValueError(f"{spec}: a slew limit applies to a trained model (.zip), got {model!r}")
+        inner = make_policy(model, held=held)
+        return replace(inner, policy=SlewLimitedPolicy(inner.policy, max_change), name=spec)
     if Path(spec).suffix == ".zip":
         if held:
             raise ValueError("--held applies to fixed laws, not to a trained model")
@@ -247,7 +255,10 @@ def evaluate(
     kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
     kwargs = evaluation_kwargs(kwargs)
     env = gym.make(env_id, **kwargs)
-    if spec.policy is not None:
+    pol: Policy
+    if isinstance(spec.policy, SlewLimitedPolicy):
+        pol = spec.policy.starting_at(env.unwrapped.neutral_action)  # type: ignore[attr-defined]
+    elif spec.policy is not None:
         pol = spec.policy
     elif held:
         assert isinstance(spec.law, ReelLaw)  # make_policy refuses a scheduled law held

@@ -8,7 +8,8 @@ A *controller* is one training configuration trained with several seeds. ``PATH`
 study folder of :mod:`agents.seeds` (each seed's kept model is
 ``seed_S/<algo>/<env>_1/best_model.zip``, the evaluation with the lowest mean J on the
 validation scenarios), one model ``.zip`` (a single seed) or a pattern of them
-(``models/*.zip``: a seed each). A fixed law (``--laws``,
+(``models/*.zip``: a seed each); ``slew:D:PATH`` flies each of them with its action moved at
+most ``D`` per control step (:mod:`agents.slew`). A fixed law (``--laws``,
 by default the LLM, the LRM and the taper, each designed over the distribution and at
 the paper's design point) flies as the env's passive law, at its best.
 
@@ -63,11 +64,13 @@ import numpy as np
 
 from tether_env.metrics import DIVERGED_J
 
-from .evaluate import episode_J
+from .evaluate import episode_J, evaluate
 from .pool import check_jobs
 from .robustness import PolicyEntry, fly_all
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept_models
+from .slew import PREFIX as SLEW_PREFIX
+from .slew import parse_slew
 
 DEFAULT_LAWS = ("llm:distribution", "lrm:distribution", "taper:distribution",
                 "llm:design_point", "lrm:design_point", "taper:design_point")
@@ -94,25 +97,46 @@ class Controller:
 
     label: str
     models: tuple[str, ...]
-    """Each seed's kept model (``.zip``)."""
+    """Each seed's kept model (``.zip``), or its ``slew:D:`` specification."""
     seeds: tuple[str, ...]
     """Each seed's name (``seed_S``, or the model's stem)."""
     validation_J: float | None
     """Mean over seeds of each kept model's mean J on its training's validation scenarios (None: no record)."""
 
 
-def kept_validation_J(model: Path) -> float | None:
-    """The lowest mean J of the model's training evaluations (its run's ``evaluations.json``, or a sibling's)."""
+def _evaluation_record(model: Path) -> dict[str, Any] | None:
+    """The model's training evaluations (its run's ``evaluations.json``, or a sibling's), None if there are none."""
     for candidate in (model.parent / "evaluations.json", model.with_name(model.stem + ".evaluations.json")):
         if candidate.is_file():
-            evaluations = json.loads(candidate.read_text())["evaluations"]
-            if evaluations:
-                return float(min(e["objective_J_mean"] for e in evaluations))
+            record: dict[str, Any] = json.loads(candidate.read_text())
+            if record["evaluations"]:
+                return record
     return None
+
+
+def kept_validation_J(model: Path) -> float | None:
+    """The lowest mean J of the model's training evaluations: the kept model's on its validation scenarios."""
+    record = _evaluation_record(model)
+    return None if record is None else float(min(e["objective_J_mean"] for e in record["evaluations"]))
+
+
+def slewed_validation_J(spec: str, model: Path) -> float | None:
+    """A slew-limited model's mean J on its training's validation scenarios (the first of the set), flown so."""
+    record = _evaluation_record(model)
+    if record is None:
+        return None
+    out = evaluate(spec, "validation", first=len(record["scenarios"]))
+    return float(np.mean([episode_J(e) for e in out["episodes"]]))
 
 
 def load_controller(label: str, path: str | Path) -> Controller:
     """A controller from a seeds study folder, a model ``.zip`` or a pattern of them (module docstring)."""
+    if (slew := parse_slew(str(path))) is not None:
+        inner = load_controller(label, slew[1])
+        specs = tuple(f"{SLEW_PREFIX}{slew[0]:g}:{m}" for m in inner.models)
+        slewed = [slewed_validation_J(s, Path(m)) for s, m in zip(specs, inner.models, strict=True)]
+        mean = None if any(v is None for v in slewed) else float(np.mean([v for v in slewed if v is not None]))
+        return Controller(label, specs, inner.seeds, mean)
     path = Path(path)
     if path.suffix == ".zip":
         models = sorted(Path(m) for m in glob.glob(str(path))) if glob.has_magic(str(path)) else [path]
@@ -163,7 +187,8 @@ def package_digest() -> str:
 
 def _digest(spec: str) -> str | None:
     """A model file's sha256 (None for a fixed law's specification)."""
-    path = Path(spec)
+    slew = parse_slew(spec)
+    path = Path(spec if slew is None else slew[1])
     return hashlib.sha256(path.read_bytes()).hexdigest() if path.suffix == ".zip" else None
 
 

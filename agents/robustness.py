@@ -82,6 +82,7 @@ from .evaluate import SUMMARY_KEYS, episode_J, evaluate, statistics
 from .pool import run_tasks
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import kept_models
+from .slew import parse_slew
 
 METRICS = SUMMARY_KEYS
 """Metrics written for every episode (the simulator's keys), followed in the CSVs by ``diverged``."""
@@ -202,7 +203,8 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
     ----------
     text : str or sequence of str
         ``"none,llm:design_point,residual=models/residual.zip"`` or the entries as a list. A SPEC that
-        is a folder is a study of :mod:`agents.seeds`: one entry ``LABEL/seed_S`` per seed.
+        is a folder is a study of :mod:`agents.seeds`: one entry ``LABEL/seed_S`` per seed
+        (``slew:D:FOLDER``: each flown with that slew limit, :mod:`agents.slew`).
 
     Returns
     -------
@@ -218,8 +220,10 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
         label, spec = label.strip(), spec.strip()
         if not label or not spec:
             raise ValueError(f"policy entry must be SPEC or LABEL=SPEC, got {item!r}")
-        if Path(spec).is_dir():  # a seeds study: each seed's kept model, drawn as one band
-            out += [PolicyEntry(f"{label}/{seed}", str(model)) for seed, model in kept_models(Path(spec))]
+        slew = parse_slew(spec)
+        prefix, path = ("", spec) if slew is None else (spec.removesuffix(slew[1]), slew[1])
+        if Path(path).is_dir():  # a seeds study: each seed's kept model, drawn as one band
+            out += [PolicyEntry(f"{label}/{seed}", f"{prefix}{model}") for seed, model in kept_models(Path(path))]
         else:
             out.append(PolicyEntry(label, spec))
     if not out:

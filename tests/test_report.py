@@ -1,6 +1,7 @@
 """The report: its figures from a score matrix, its checks of the oracle's file, and one tiny run end to end."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -85,6 +86,14 @@ def test_a_controller_is_a_pattern_of_models_or_a_seeds_study(tmp_path):
     for missing in (tmp_path / "none_*.zip", tmp_path / "nowhere"):
         with pytest.raises(ValueError, match="controller x"):
             report.load_controller("x", missing)
+
+
+def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_the_limit():
+    c = report.load_controller("wide", "slew:2:models/residual.zip")
+    assert c.models == ("slew:2:models/residual.zip",)
+    # a limit wider than the action range flies the model as it is: its kept evaluation's J
+    assert c.validation_J == report.kept_validation_J(Path("models/residual.zip"))
+    assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
 
 def test_the_intervals_are_the_same_for_the_same_scores():
