@@ -1,6 +1,7 @@
 """How far each seed's kept model carries: its mean J on validation scenarios no evaluation flew.
 
-``python scripts/selection_check.py STUDY [STUDY ...] [--skip K] [--jobs 2] [--json FILE]``
+``python scripts/selection_check.py STUDY [STUDY ...] [--skip K] [--count N] [--max-action-change D ...] [--jobs 2]
+[--json FILE]``
 
 A run keeps the checkpoint with the lowest mean J on the first ``--eval-episodes`` validation
 scenarios. A choice made on a few heavy-tailed scenarios can pick a checkpoint that is
@@ -10,7 +11,9 @@ studies' runs, so that no study saw them), beside the distribution-wide taper. P
 seed's mean J, and each study's mean and IQM over seeds with 95 % stratified-bootstrap
 intervals (``rliable``), its median and worst seed; then, from each run's own record, how
 many of its evaluations were below the taper on the scenarios they flew and the highest
-mean J of any. Validation only: never the test set.
+mean J of any. ``--max-action-change D`` also flies each kept model with its action moved at
+most ``D`` per step (``slew:D:MODEL``, :mod:`agents.slew`), as a study of its own. Validation
+only: never the test set.
 """
 
 from __future__ import annotations
@@ -58,31 +61,38 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("studies", type=Path, nargs="+", help="folders of agents.seeds studies")
     parser.add_argument("--skip", type=int, default=None,
                         help="validation scenarios left out from the start (default: the most any run evaluated on)")
+    parser.add_argument("--count", type=int, default=None, help="fly only this many scenarios after --skip")
+    parser.add_argument("--max-action-change", type=float, nargs="*", default=[],
+                        help="also fly each kept model with this slew limit (one study per value)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--json", type=Path, default=None, help="save each policy's J per scenario here")
     args = parser.parse_args(argv)
     skip = args.skip if args.skip is not None else max(evaluated_scenarios(s) for s in args.studies)
     scenarios = scenario_set("validation")[skip:]
+    scenarios = scenarios if args.count is None else scenarios[:args.count]
     if not scenarios:
         raise SystemExit(f"--skip {skip} leaves no validation scenario")
+    studies = {str(study): study for study in args.studies}
+    studies |= {f"slew:{d:g}:{study}": study for d in args.max_action_change for study in args.studies}
     entries = [PolicyEntry(YARDSTICK, YARDSTICK)]
-    entries += [PolicyEntry(f"{study}/{seed}", str(model))
-                for study in args.studies for seed, model in kept_models(study)]
+    for name, study in studies.items():
+        prefix = name.removesuffix(str(study))
+        entries += [PolicyEntry(f"{name}/{seed}", f"{prefix}{model}") for seed, model in kept_models(study)]
     flown = fly_all(entries, scenarios, jobs=args.jobs)
     scores = {e.label: np.array([episode_J(x) for x in f]) for e, f in zip(entries, flown, strict=True)}
     print(f"validation scenarios {skip + 1}-{skip + len(scenarios)} ({len(scenarios)}); "
           f"{YARDSTICK}: mean J {scores[YARDSTICK].mean():.4g}")
-    for study in args.studies:
-        rows = np.array([v for k, v in scores.items() if k.startswith(f"{study}/")])
+    for name, study in studies.items():
+        rows = np.array([v for k, v in scores.items() if k.startswith(f"{name}/")])
         est = interval_estimates(rows)
         per_seed = rows.mean(axis=1)
-        print(f"{study}: mean J {est['mean']['value']:.4g} ({est['mean']['low']:.4g}-{est['mean']['high']:.4g}), "
+        print(f"{name}: mean J {est['mean']['value']:.4g} ({est['mean']['low']:.4g}-{est['mean']['high']:.4g}), "
               f"IQM {est['iqm']['value']:.4g} ({est['iqm']['low']:.4g}-{est['iqm']['high']:.4g}), "
               f"median seed {np.median(per_seed):.4g}, worst seed {per_seed.max():.4g}; seeds "
               + ", ".join(f"{m:.4g}" for m in per_seed))
         print(f"  {evaluation_record(study)}")
     if args.json:
-        record = {"skip": skip, "J": {k: v.tolist() for k, v in scores.items()}}
+        record = {"skip": skip, "count": len(scenarios), "J": {k: v.tolist() for k, v in scores.items()}}
         args.json.write_text(json.dumps(record, indent=1) + "\n")
     return 0
 

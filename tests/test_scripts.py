@@ -120,6 +120,20 @@ def test_selection_check_flies_each_kept_model_past_the_scenarios_its_runs_were_
         module.main([str(study), "--skip", "200"])
 
 
+def test_selection_check_flies_a_slew_limit_as_a_study_of_its_own(tmp_path):
+    import json
+
+    study = SCRIPTS.parent / "runs" / "residual_scheduled"
+    module = load_script("selection_check")
+    out = tmp_path / "J.json"
+    argv = [str(study), "--skip", "10", "--count", "1", "--max-action-change", "2", "--jobs", "1", "--json", str(out)]
+    assert module.main(argv) == 0
+    record = json.loads(out.read_text())
+    assert record["skip"] == 10 and record["count"] == 1
+    for seed in range(5):  # a limit wider than the action range: each model as it is
+        assert record["J"][f"slew:2:{study}/seed_{seed}"] == record["J"][f"{study}/seed_{seed}"]
+
+
 def test_evaluating_on_more_scenarios_leaves_the_training_as_it_was():
     """``runs/residual_eval50``: ``runs/residual_study14`` evaluated on 50 scenarios, not 20 (docs/training.md)."""
     import json
