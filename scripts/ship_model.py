@@ -1,11 +1,14 @@
 """Ship the best seed of a seeds study as ``models/NAME.zip``, chosen on the validation set.
 
-``python scripts/ship_model.py runs/NAME models/NAME [--scenarios validation] [--first K] [--jobs 2]``
+``python scripts/ship_model.py runs/NAME models/NAME [--scenarios validation] [--first K] [--max-action-change D]
+[--jobs 2]``
 
 Each seed's kept model (``seed_S/<algo>/<env>_1/best_model.zip``, its run's lowest mean J
 on the first 20 validation scenarios) flies the whole ``--scenarios`` set (the 200
 validation scenarios by default: never the test set), and the seed with the lowest mean J
-ships (the lower seed on a tie). Every seed must have trained to its steps. The shipped
+ships (the lower seed on a tie); with ``--max-action-change D`` each flies, and is chosen,
+with that slew limit (``slew:D:MODEL``, :mod:`agents.slew`), and ships to be flown so. Every
+seed must have trained to its steps. The shipped
 files, which :mod:`agents.trained` and ``python -m agents.evaluate --policy
 models/NAME.zip`` read:
 
@@ -14,8 +17,9 @@ models/NAME.zip`` read:
 - ``NAME.evaluations.json``: its run's evaluations during training;
 - ``NAME.config.json``: the algorithm, env and env arguments (those it trained with and
   those its evaluations flew), the seed, its hyperparameters, its run's command and git
-  revision (``<env>/provenance.json``, which it must have), the study's command and
-  the choice (each seed's mean J on the scenarios it was chosen on).
+  revision (``<env>/provenance.json``, which it must have), the study's command,
+  the choice (each seed's mean J on the scenarios it was chosen on) and, with a slew
+  limit, ``max_action_change`` and the specification to fly it by (``fly_as``).
 
 Written here because the RL Zoo ships one run (``push_to_hub``), not the best of several
 chosen on held-out scenarios.
@@ -83,13 +87,23 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("dest", type=Path, help="the shipped model's path without .zip (models/NAME)")
     parser.add_argument("--scenarios", default="validation", help="the set the seed is chosen on (default validation)")
     parser.add_argument("--first", type=int, default=None, help="only its first K scenarios")
+    parser.add_argument("--max-action-change", type=float, default=None,
+                        help="fly and choose each seed with this slew limit, and ship it to be flown so")
     parser.add_argument("--jobs", type=int, default=2, help="seeds flown at once (default 2)")
     args = parser.parse_args(argv)
+    if args.max_action_change is not None:
+        from agents.slew import check_max_change
+
+        try:
+            check_max_change(args.max_action_change)
+        except ValueError as err:
+            parser.error(str(err))
+    prefix = "" if args.max_action_change is None else f"slew:{args.max_action_change:g}:"
     if args.scenarios == "test":
         raise SystemExit("--scenarios test: the sealed test set is for the final figures, never for a choice")
     runs = seed_runs(args.study)
     models = {seed: run / "best_model.zip" for seed, run in runs.items()}
-    means = dict(zip(models, run_tasks(mean_J, [(str(m), args.scenarios, args.first) for m in models.values()],
+    means = dict(zip(models, run_tasks(mean_J, [(f"{prefix}{m}", args.scenarios, args.first) for m in models.values()],
                                        jobs=args.jobs), strict=True))
     best = min(means, key=lambda s: (means[s], s))
     for seed, value in means.items():
@@ -115,6 +129,9 @@ def main(argv: list[str] | None = None) -> None:
     config["chosen_on"] = {"scenarios": args.scenarios, "first": args.first,
                            "objective_J_mean": {str(s): v for s, v in means.items()}}
     dest = args.dest.with_suffix("") if args.dest.suffix == ".zip" else args.dest
+    if args.max_action_change is not None:
+        config["max_action_change"] = args.max_action_change
+        config["fly_as"] = f"{prefix}{dest.with_name(dest.name + '.zip')}"
     dest.parent.mkdir(parents=True, exist_ok=True)
     shutil.copy2(models[best], dest.with_name(dest.name + ".zip"))
     shutil.copy2(runs[best] / "best_model.vecnormalize.pkl", dest.with_name(dest.name + ".vecnormalize.pkl"))

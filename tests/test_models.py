@@ -47,3 +47,18 @@ def test_a_shipped_model_repeats_its_best_training_evaluation(name):
     # moves J by far more
     np.testing.assert_allclose([episode_J(e) for e in out["episodes"]], best["objective_J"][:n], rtol=5e-3)
     assert not re.search(r"action_bias|taper_spring", json.dumps(config))
+
+
+SLEWED = [n for n in SHIPPED if "fly_as" in json.loads((MODELS / f"{n}.config.json").read_text())]
+
+
+@pytest.mark.parametrize("name", SLEWED)
+def test_a_model_shipped_with_a_slew_limit_names_it_and_flies_by_it(name):
+    """Its ``fly_as`` is ``slew:D:models/NAME.zip``, the limit it was chosen with, and evaluate flies that."""
+    config = json.loads((MODELS / f"{name}.config.json").read_text())
+    assert config["fly_as"] == f"slew:{config['max_action_change']:g}:models/{name}.zip"
+    assert f"`{config['fly_as']}`" in (MODELS / "README.md").read_text()
+    spec = f"slew:{config['max_action_change']:g}:{MODELS / name}.zip"
+    out = evaluate(spec, "validation", first=1)
+    assert out["policy"] == spec and out["env_id"] == config["env"]
+    assert np.isfinite(episode_J(out["episodes"][0]))
