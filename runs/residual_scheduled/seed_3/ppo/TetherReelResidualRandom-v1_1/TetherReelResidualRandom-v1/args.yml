@@ -24,7 +24,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - /work/main/logs/seeds/residual_scheduled/seed_3
+    - logs/rerun/residual_scheduled/seed_3
   - - log_interval
     - -1
   - - max_total_trials
