@@ -69,8 +69,7 @@ from .pool import check_jobs
 from .robustness import PolicyEntry, fly_all
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept_models
-from .slew import PREFIX as SLEW_PREFIX
-from .slew import parse_slew
+from .slew import parse_slew, slew_prefix
 
 DEFAULT_LAWS = ("llm:distribution", "lrm:distribution", "taper:distribution",
                 "llm:design_point", "lrm:design_point", "taper:design_point")
@@ -129,14 +128,19 @@ def slewed_validation_J(spec: str, model: Path) -> float | None:
     return float(np.mean([episode_J(e) for e in out["episodes"]]))
 
 
+def _mean_over_seeds(scores: Sequence[float | None]) -> float | None:
+    """The mean of each seed's validation figure, None if a seed has none (the controller cannot be ranked)."""
+    known = [s for s in scores if s is not None]
+    return float(np.mean(known)) if len(known) == len(scores) else None
+
+
 def load_controller(label: str, path: str | Path) -> Controller:
     """A controller from a seeds study folder, a model ``.zip`` or a pattern of them (module docstring)."""
     if (slew := parse_slew(str(path))) is not None:
         inner = load_controller(label, slew[1])
-        specs = tuple(f"{SLEW_PREFIX}{slew[0]:g}:{m}" for m in inner.models)
+        specs = tuple(slew_prefix(slew[0]) + m for m in inner.models)
         slewed = [slewed_validation_J(s, Path(m)) for s, m in zip(specs, inner.models, strict=True)]
-        mean = None if any(v is None for v in slewed) else float(np.mean([v for v in slewed if v is not None]))
-        return Controller(label, specs, inner.seeds, mean)
+        return Controller(label, specs, inner.seeds, _mean_over_seeds(slewed))
     path = Path(path)
     if path.suffix == ".zip":
         models = sorted(Path(m) for m in glob.glob(str(path))) if glob.has_magic(str(path)) else [path]
@@ -150,8 +154,7 @@ def load_controller(label: str, path: str | Path) -> Controller:
             raise ValueError(f"controller {label}: {err}") from err
         seeds, models = [k[0] for k in kept], [k[1] for k in kept]
     scores = [kept_validation_J(m) for m in models]
-    validation = None if any(s is None for s in scores) else float(np.mean([s for s in scores if s is not None]))
-    return Controller(label, tuple(str(m) for m in models), tuple(seeds), validation)
+    return Controller(label, tuple(str(m) for m in models), tuple(seeds), _mean_over_seeds(scores))
 
 
 def parse_controllers(text: str) -> list[Controller]:

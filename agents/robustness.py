@@ -82,7 +82,7 @@ from .evaluate import SUMMARY_KEYS, episode_J, evaluate, statistics
 from .pool import run_tasks
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import kept_models
-from .slew import parse_slew
+from .slew import parse_slew, slew_prefix
 
 METRICS = SUMMARY_KEYS
 """Metrics written for every episode (the simulator's keys), followed in the CSVs by ``diverged``."""
@@ -221,7 +221,7 @@ def parse_policies(text: str | Sequence[str]) -> list[PolicyEntry]:
         if not label or not spec:
             raise ValueError(f"policy entry must be SPEC or LABEL=SPEC, got {item!r}")
         slew = parse_slew(spec)
-        prefix, path = ("", spec) if slew is None else (spec.removesuffix(slew[1]), slew[1])
+        prefix, path = ("", spec) if slew is None else (slew_prefix(slew[0]), slew[1])
         if Path(path).is_dir():  # a seeds study: each seed's kept model, drawn as one band
             out += [PolicyEntry(f"{label}/{seed}", f"{prefix}{model}") for seed, model in kept_models(Path(path))]
         else:

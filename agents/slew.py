@@ -20,6 +20,11 @@ import numpy as np
 PREFIX = "slew:"
 
 
+def slew_prefix(max_change: float) -> str:
+    """``slew:D:``, to put before a model's path (or a study folder's); ``D`` checked by :func:`check_max_change`."""
+    return f"{PREFIX}{check_max_change(max_change):g}:"
+
+
 def parse_slew(spec: str) -> tuple[float, str] | None:
     """``(D, MODEL)`` of a ``slew:D:MODEL`` specification, None for any other.
 

@@ -29,6 +29,7 @@ from agents.report import YARDSTICK
 from agents.robustness import PolicyEntry, fly_all
 from agents.scenarios import scenario_set
 from agents.seeds import interval_estimates, kept_models
+from agents.slew import slew_prefix
 
 
 def evaluated_scenarios(study: Path) -> int:
@@ -72,17 +73,16 @@ def main(argv: list[str] | None = None) -> int:
     scenarios = scenarios if args.count is None else scenarios[:args.count]
     if not scenarios:
         raise SystemExit(f"--skip {skip} leaves no validation scenario")
-    studies = {str(study): study for study in args.studies}
-    studies |= {f"slew:{d:g}:{study}": study for d in args.max_action_change for study in args.studies}
+    prefixes = ["", *(slew_prefix(d) for d in args.max_action_change)]
+    studies = {f"{prefix}{study}": (prefix, study) for prefix in prefixes for study in args.studies}
     entries = [PolicyEntry(YARDSTICK, YARDSTICK)]
-    for name, study in studies.items():
-        prefix = name.removesuffix(str(study))
+    for name, (prefix, study) in studies.items():
         entries += [PolicyEntry(f"{name}/{seed}", f"{prefix}{model}") for seed, model in kept_models(study)]
     flown = fly_all(entries, scenarios, jobs=args.jobs)
     scores = {e.label: np.array([episode_J(x) for x in f]) for e, f in zip(entries, flown, strict=True)}
     print(f"validation scenarios {skip + 1}-{skip + len(scenarios)} ({len(scenarios)}); "
           f"{YARDSTICK}: mean J {scores[YARDSTICK].mean():.4g}")
-    for name, study in studies.items():
+    for name, (_, study) in studies.items():
         rows = np.array([v for k, v in scores.items() if k.startswith(f"{name}/")])
         est = interval_estimates(rows)
         per_seed = rows.mean(axis=1)

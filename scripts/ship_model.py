@@ -91,14 +91,12 @@ def main(argv: list[str] | None = None) -> None:
                         help="fly and choose each seed with this slew limit, and ship it to be flown so")
     parser.add_argument("--jobs", type=int, default=2, help="seeds flown at once (default 2)")
     args = parser.parse_args(argv)
-    if args.max_action_change is not None:
-        from agents.slew import check_max_change
+    from agents.slew import slew_prefix
 
-        try:
-            check_max_change(args.max_action_change)
-        except ValueError as err:
-            parser.error(str(err))
-    prefix = "" if args.max_action_change is None else f"slew:{args.max_action_change:g}:"
+    try:
+        prefix = "" if args.max_action_change is None else slew_prefix(args.max_action_change)
+    except ValueError as err:
+        parser.error(str(err))
     if args.scenarios == "test":
         raise SystemExit("--scenarios test: the sealed test set is for the final figures, never for a choice")
     runs = seed_runs(args.study)
