@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${1:-2}"
 controllers="residual=runs/residual_study14,residual_privileged=runs/residual_privileged"
-controllers+=",residual_scheduled=runs/residual_scheduled,rate=runs/rate_study30,force=runs/force_100ms"
+controllers+=",residual_scheduled=runs/residual_scheduled,residual_scheduled_slew=slew:0.02:runs/residual_scheduled"
+controllers+=",rate=runs/rate_study30,force=runs/force_100ms"
 python -m agents.report --controllers "$controllers" --scenarios test --jobs "$jobs" --out docs/report
 laws="none,lrm:distribution,llm:distribution,taper:distribution,llm:design_point,taper:design_point,taper:scheduled"
 python -m agents.robustness --scenarios test --first 50 --jobs "$jobs" --out docs/robustness \
