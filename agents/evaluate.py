@@ -191,7 +191,10 @@ def make_policy(spec: str | Policy, *, held: bool = False) -> PolicySpec:
         policy, config = load_trained(spec)
         # the Zoo's --eval-env-kwargs replace the training's, not add to them
         env_kwargs = dict(config.get("eval_env_kwargs") or config.get("env_kwargs", {}))
-        return PolicySpec(policy, None, config.get("env"), env_kwargs, spec)
+        trained: Policy = policy
+        if (limit := config.get("training_max_action_change")) is not None:  # the limit it learned under
+            trained = SlewLimitedPolicy(policy, limit)
+        return PolicySpec(trained, None, config.get("env"), env_kwargs, spec)
     law = passive_law_from_spec(spec)
     if held:
         if isinstance(law, ScheduledLaw):

@@ -5,8 +5,14 @@ trained model ``MODEL.zip`` with its every action moved at most ``D`` per contro
 the one applied before it, starting from the env's neutral action. A residual that
 alternates its action from one step to the next jerks the clutch's rate limit and can
 snatch the line on a fast, heavy drop; the limit keeps the network as it was trained and
-bounds how fast its command can move. Neither SB3 nor Gymnasium has a stateful filter on
-a policy's output (Gymnasium's ``ClipAction`` clips to fixed bounds), hence this class.
+bounds how fast its command can move.
+
+:class:`agents.slew_env.SlewLimitVecEnv` puts the same limit in the training loop, as a vector env wrapper
+(``vec_env_wrapper`` of the RL Zoo's hyperparameters), so the network learns under it. A model
+trained so flies with its limit wherever it is loaded (:func:`training_slew_limit`, read by
+:func:`agents.evaluate.make_policy`). Neither SB3 nor Gymnasium has a stateful filter on an
+action (Gymnasium's ``ClipAction`` clips to fixed bounds), hence these classes; the wrapper
+has its own module, as it needs SB3.
 """
 
 from __future__ import annotations
@@ -83,3 +89,23 @@ class SlewLimitedPolicy:
         if last is not None:
             action = np.clip(action, last - self.max_change, last + self.max_change).astype(np.float32)
         return action, (inner_state, action)
+
+
+WRAPPER_NAME = "agents.slew_env.SlewLimitVecEnv"
+"""How the RL Zoo's ``vec_env_wrapper`` names :class:`agents.slew_env.SlewLimitVecEnv`."""
+
+
+def training_slew_limit(hyperparams: dict[str, Any]) -> float | None:
+    """The ``max_change`` of a :class:`~agents.slew_env.SlewLimitVecEnv` in ``vec_env_wrapper``, or None.
+
+    ``hyperparams`` are the RL Zoo's (a run's ``config.yml``): its ``vec_env_wrapper`` is one
+    wrapper or a list, each a name or ``{name: kwargs}``.
+    """
+    wrappers = hyperparams.get("vec_env_wrapper")
+    for wrapper in wrappers if isinstance(wrappers, list) else [wrappers]:
+        if wrapper == WRAPPER_NAME:
+            raise ValueError(f"vec_env_wrapper: {WRAPPER_NAME} needs its max_change, as {{{WRAPPER_NAME!r}: "
+                             f"{{'max_change': D}}}}")
+        if isinstance(wrapper, dict) and WRAPPER_NAME in wrapper:
+            return check_max_change((wrapper[WRAPPER_NAME] or {}).get("max_change", math.nan))
+    return None

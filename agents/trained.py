@@ -11,6 +11,8 @@ normalisation statistics), or shipped (``models/``) with, next to it:
   checkpoint): the training configuration, whose ``"algo"`` names the algorithm,
   ``"env_kwargs"`` the env arguments it was trained with and ``"eval_env_kwargs"``, if
   any, those its evaluations flew instead (a finer bead count than training's);
+  ``"training_max_action_change"``, if any, the slew limit it trained under
+  (:class:`agents.slew.SlewLimitVecEnv`), which every flight of it keeps;
 - ``NAME.vecnormalize.pkl`` (``rl_model_vecnormalize_<steps>_steps.pkl`` for a checkpoint,
   or ``vecnormalize.pkl`` in ``DIR``): SB3 ``VecNormalize`` statistics; observations are
   normalised with them before ``predict``.
@@ -25,6 +27,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .slew import training_slew_limit
 
 ALGORITHMS = ("ppo", "sac", "td3", "a2c", "tqc", "ppo_lstm")
 """Algorithms with hyperparameters here, by the RL Zoo's names (``ppo_lstm``: sb3-contrib's RecurrentPPO)."""
@@ -57,6 +61,8 @@ def zoo_run_config(path: Path) -> tuple[dict[str, Any], Path | None] | None:
     hyperparams = yaml.unsafe_load((saved[0] / "config.yml").read_text()) or {}
     env_kwargs = hyperparams.get("env_kwargs") or args.get("env_kwargs") or {}
     config = {"algo": args["algo"], "env": args["env"], "env_kwargs": dict(env_kwargs), "seed": args.get("seed")}
+    if (limit := training_slew_limit(hyperparams)) is not None:  # trained under a slew limit: fly with it
+        config["training_max_action_change"] = limit
     if args.get("eval_env_kwargs"):  # the run's evaluations flew these (the Zoo's --eval-env-kwargs)
         config["eval_env_kwargs"] = dict(args["eval_env_kwargs"])
     return config, saved[0]

@@ -76,6 +76,24 @@ def test_smoke_each_algorithm_trains_saves_and_loads(algo, tmp_path):
         assert math.isfinite(result["summary"]["objective_J"]["mean"])
 
 
+def test_a_model_trained_under_a_slew_limit_flies_with_it_and_gives_its_evaluations_back(tmp_path):
+    """The limit in the loop (agents.slew_env) reaches the evaluations, the saved config and every later flight."""
+    from agents.evaluate import evaluate, make_policy
+    from agents.slew import SlewLimitedPolicy
+
+    wrapper = "vec_env_wrapper:{'agents.slew_env.SlewLimitVecEnv': {'max_change': 0.02}}"
+    out = train(["--algo", "ppo", "-n", "128", "--env", "TetherReelResidualRandom-v1", "--env-kwargs", "n_beads:10",
+                 "--eval-env-kwargs", "n_beads:10", "--hyperparams", *TINY["ppo"], wrapper, "--eval-freq", "128",
+                 "--eval-episodes", "2", "-f", str(tmp_path)])
+    assert out.returncode == 0, out.stderr[-3000:]
+    run = tmp_path / "ppo" / "TetherReelResidualRandom-v1_1"
+    spec = make_policy(str(run / "best_model.zip"))
+    assert isinstance(spec.policy, SlewLimitedPolicy) and spec.policy.max_change == 0.02
+    recorded = json.loads((run / "evaluations.json").read_text())["evaluations"][-1]["objective_J"]
+    flown = evaluate(str(run / "best_model.zip"), "validation", first=2)["episodes"]
+    assert [e["metrics"]["objective_J"] for e in flown] == recorded
+
+
 @pytest.mark.slow
 def test_the_zoo_s_own_script_trains_the_env():
     """``python -m rl_zoo3.train --gym-packages tether_env`` with the Zoo's default hyperparameters."""
