@@ -119,3 +119,21 @@ def test_a_controller_beats_a_law_only_with_its_whole_interval_below():
     assert set(out) == {"rate"}
     assert out["rate"]["lrm"] == {"mean_below": False, "iqm_below": True, "seeds_below_mean": 2, "n_seeds": 3}
     assert out["rate"]["llm"] == {"mean_below": True, "iqm_below": False, "seeds_below_mean": 3, "n_seeds": 3}
+
+
+@pytest.mark.parametrize("label", ["lrm_distribution", "taper_scheduled", "residual_seed_0",
+                                   "residual_scheduled_slew_seed_3", "rate_seed_0", "force_seed_0"])
+def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
+    """Each kind of policy's design-point flight kept in docs/report/flights, flown again here, to the last bit.
+
+    The report's cache is keyed on a digest of all of ``tether_env`` and ``agents``, so any change
+    there flies every flight again; this checks, without the sealed test set, that the figures on
+    file still come from the code as it is.
+    """
+    from agents.robustness import PolicyEntry, fly_all
+
+    record = json.loads((Path("docs/report/flights") / f"{label}.json").read_text())
+    key = record["key"]
+    (flown,) = fly_all([PolicyEntry(label, key["spec"])], scenario_set("design_point", n_beads=key["n_beads"]),
+                       n_beads=key["n_beads"], jobs=1)
+    assert report._flight(flown[0]) == record["design_point"]
