@@ -134,7 +134,7 @@ def keep_evaluations(callback: Any, record: Path, steps: int) -> None:
             kept = saved["timesteps"] <= steps
             timesteps, results = saved["timesteps"][kept].tolist(), saved["results"][kept].tolist()
             lengths = saved["ep_lengths"][kept].tolist()
-    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:  # none yet, or cut by a stop mid-write
+    except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as error:  # none yet, or cut mid-write
         print(f"--resume: the Zoo's evaluation record {record} is not kept ({error})", flush=True)
         return
     callback.evaluations_timesteps, callback.evaluations_results, callback.evaluations_length = (

@@ -606,3 +606,16 @@ def test_a_run_s_steps_are_its_command_line_s_before_its_hyperparameters(tmp_pat
     assert run_steps(tmp_path) == 192  # -n 192 over the file's 50000: what --resume without -n goes on to
     (tmp_path / "args.yml").write_text(yaml.dump({"n_timesteps": -1}))
     assert run_steps(tmp_path) == 50000
+
+
+def test_a_resume_goes_on_without_an_evaluation_record_cut_to_nothing_by_a_stop(tmp_path):
+    """A stop while the Zoo writes ``evaluations.npz`` can leave it empty; the resume starts the record afresh."""
+    from types import SimpleNamespace
+
+    from agents.train import keep_evaluations
+
+    record = tmp_path / "evaluations.npz"
+    record.write_bytes(b"")
+    callback = SimpleNamespace(evaluations_timesteps=[], evaluations_results=[], evaluations_length=[])
+    keep_evaluations(callback, record, 1000)
+    assert callback.evaluations_timesteps == [] and callback.evaluations_results == []
