@@ -55,6 +55,11 @@ def check_max_change(max_change: float) -> float:
     return float(max_change)
 
 
+def limit_change(action: np.ndarray, last: np.ndarray, max_change: float) -> np.ndarray:
+    """``action`` moved at most ``max_change`` from ``last`` in each component (float32)."""
+    return np.clip(np.asarray(action, dtype=np.float32), last - max_change, last + max_change).astype(np.float32)
+
+
 @dataclass(frozen=True)
 class SlewLimitedPolicy:
     """A policy whose action moves at most ``max_change`` per step from the last one applied.
@@ -85,9 +90,7 @@ class SlewLimitedPolicy:
         inner_state, last = (None, self.start) if new_episode else state
         action, inner_state = self.policy.predict(observation, state=inner_state, episode_start=episode_start,
                                                   deterministic=deterministic)
-        action = np.asarray(action, dtype=np.float32)
-        if last is not None:
-            action = np.clip(action, last - self.max_change, last + self.max_change).astype(np.float32)
+        action = np.asarray(action, dtype=np.float32) if last is None else limit_change(action, last, self.max_change)
         return action, (inner_state, action)
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from .slew import check_max_change
+from .slew import check_max_change, limit_change
 
 
 class SlewLimitVecEnv(VecEnvWrapper):
@@ -46,7 +46,7 @@ class SlewLimitVecEnv(VecEnvWrapper):
     def step_async(self, actions: np.ndarray) -> None:
         """Step with each action moved at most ``max_change`` from its sub-env's last one."""
         actions = np.asarray(actions, dtype=np.float32).reshape(self._last.shape)
-        self._last = np.clip(actions, self._last - self.max_change, self._last + self.max_change).astype(np.float32)
+        self._last = limit_change(actions, self._last, self.max_change)
         self.venv.step_async(self._last.copy())
 
     def step_wait(self) -> VecEnvStepReturn:
@@ -54,4 +54,3 @@ class SlewLimitVecEnv(VecEnvWrapper):
         obs, rewards, dones, infos = self.venv.step_wait()
         self._last[dones] = self._neutral[dones]
         return obs, rewards, dones, infos
-

@@ -12,7 +12,7 @@ normalisation statistics), or shipped (``models/``) with, next to it:
   ``"env_kwargs"`` the env arguments it was trained with and ``"eval_env_kwargs"``, if
   any, those its evaluations flew instead (a finer bead count than training's);
   ``"training_max_action_change"``, if any, the slew limit it trained under
-  (:class:`agents.slew.SlewLimitVecEnv`), which every flight of it keeps;
+  (:class:`agents.slew_env.SlewLimitVecEnv`), which every flight of it keeps;
 - ``NAME.vecnormalize.pkl`` (``rl_model_vecnormalize_<steps>_steps.pkl`` for a checkpoint,
   or ``vecnormalize.pkl`` in ``DIR``): SB3 ``VecNormalize`` statistics; observations are
   normalised with them before ``predict``.
