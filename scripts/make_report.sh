@@ -7,6 +7,7 @@ cd "$(dirname "$0")/.."
 jobs="${1:-2}"
 controllers="residual=runs/residual_study14,residual_privileged=runs/residual_privileged"
 controllers+=",residual_scheduled=runs/residual_scheduled,residual_scheduled_slew=slew:0.02:runs/residual_scheduled"
+controllers+=",residual_scheduled_slew_loop=runs/residual_scheduled_slew_loop"
 controllers+=",rate=runs/rate_study30,force=runs/force_100ms"
 python -m agents.report --controllers "$controllers" --scenarios test --jobs "$jobs" --out docs/report
 laws="none,lrm:distribution,llm:distribution,taper:distribution,llm:design_point,taper:design_point,taper:scheduled"
