@@ -91,8 +91,11 @@ def test_a_controller_is_a_pattern_of_models_or_a_seeds_study(tmp_path):
 def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_the_limit():
     c = report.load_controller("wide", "slew:2:models/residual.zip")
     assert c.models == ("slew:2:models/residual.zip",)
-    # a limit wider than the action range flies the model as it is: its kept evaluation's J
-    assert c.validation_J == report.kept_validation_J(Path("models/residual.zip"))
+    # a limit wider than the action range flies the model as it is, on its training's validation scenarios
+    model = Path("models/residual.zip")
+    assert c.validation_J == report.slewed_validation_J(str(model), model)
+    # its kept evaluation's J, to the last bit on the CPU it was trained on (see the test below)
+    assert c.validation_J == pytest.approx(report.kept_validation_J(model), rel=1e-3)
     assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
 
@@ -122,13 +125,17 @@ def test_a_controller_beats_a_law_only_with_its_whole_interval_below():
 
 
 @pytest.mark.parametrize("label", ["lrm_distribution", "taper_scheduled", "residual_seed_0",
-                                   "residual_scheduled_slew_seed_3", "rate_seed_0", "force_seed_0"])
+                                   "residual_scheduled_slew_seed_3", "residual_scheduled_slew_loop_seed_2",
+                                   "rate_seed_0", "force_seed_0"])
 def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
-    """Each kind of policy's design-point flight kept in docs/report/flights, flown again here, to the last bit.
+    """Each kind of policy's design-point flight kept in docs/report/flights, flown again here.
 
     The report's cache is keyed on a digest of all of ``tether_env`` and ``agents``, so any change
     there flies every flight again; this checks, without the sealed test set, that the figures on
-    file still come from the code as it is.
+    file still come from the code as it is. To the last bit on the CPU they were flown on; to
+    1e-5 of each term elsewhere: NumPy's SIMD dispatch (AVX-512 or AVX2) moves the last bits of
+    its transcendental functions, and the no-brake flight that sets the miss distance grows them
+    to 5e-4 ft, 3.6e-6 of J_miss at the design point (every other term within 1e-10).
     """
     from agents.robustness import PolicyEntry, fly_all
 
@@ -136,4 +143,7 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
     key = record["key"]
     (flown,) = fly_all([PolicyEntry(label, key["spec"])], scenario_set("design_point", n_beads=key["n_beads"]),
                        n_beads=key["n_beads"], jobs=1)
-    assert report._flight(flown[0]) == record["design_point"]
+    flight = report._flight(flown[0])
+    assert flight["scenario"] == record["design_point"]["scenario"]
+    assert {k: v for k, v in flight.items() if k != "scenario"} == pytest.approx(
+        {k: v for k, v in record["design_point"].items() if k != "scenario"}, rel=1e-5)
