@@ -38,7 +38,8 @@ DIR receives:
 - ``axis_<axis>.png`` (``<axis>``: ``drop_speed_fps``, ``mass_ratio``, ``drag_ratio``,
   ``stiffness_factor``): peak load, peak follower acceleration, time to steady state and J
   against the axis value, the training range shaded and the design point dashed;
-- ``scenarios_J.png``: each policy's sorted J over the set (a performance profile);
+- ``scenarios_J.png``: each policy's sorted J over the set (a performance profile), a study's
+  seeds as their median in a band from the best to the worst;
 - ``design_point.csv``: one row per policy and scenario of (c) (``condition`` and
   ``step`` empty at the design point itself);
 - ``summary.md`` and ``summary.json``: per policy on the set, the mean, median,
@@ -516,16 +517,25 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
     ]
     if any_failed:
         handles.append(Line2D([], [], color="0.3", linestyle="none", marker="x", label="diverged (top edge)"))
-    # as many columns as the longest label leaves room for across the 10 in width (about 0.075 in a character)
-    widest = max(len(h.get_label()) for h in handles)
-    ncol = max(1, min(len(handles), int(9.5 // (0.075 * widest + 0.6))))
-    rows = -(-len(handles) // ncol)
-    height = 7.0 + 0.28 * rows  # the legend's rows below the panels, clear of their axis labels
-    fig.set_size_inches(10.0, height)
-    fig.legend(handles=handles, loc="lower center", ncol=ncol, frameon=False)
     fig.suptitle(f"{axis.label.split(' [')[0]} alone, other conditions at the design point")
-    fig.tight_layout(rect=(0.0, (0.28 * rows + 0.15) / height, 1.0, 0.96))
+    legend_below(fig, handles, width_in=10.0, panels_height_in=7.0, top=0.96)
     _save(fig, path)
+
+
+def legend_below(fig: Figure, handles: Sequence[Any], width_in: float, panels_height_in: float,
+                 top: float = 1.0) -> None:
+    """Put the legend under the panels, growing the figure by its rows so that it covers no curve.
+
+    As many columns as the longest label leaves room for across the width (about 0.075 in a
+    character); the panels keep ``panels_height_in`` inches.
+    """
+    widest = max(len(h.get_label()) for h in handles)
+    ncol = max(1, min(len(handles), int((width_in - 0.5) // (0.075 * widest + 0.6))))
+    rows = -(-len(handles) // ncol)
+    height = panels_height_in + 0.28 * rows
+    fig.set_size_inches(width_in, height)
+    fig.legend(handles=handles, loc="lower center", ncol=ncol, frameon=False)
+    fig.tight_layout(rect=(0.0, (0.28 * rows + 0.15) / height, 1.0, top))
 
 
 def plot_profile(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
@@ -534,29 +544,35 @@ def plot_profile(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[di
     Parameters
     ----------
     policies : sequence of PolicyEntry
-        The policies, one line each.
+        The policies, one line each; the seeds of a study (labels ``NAME/seed_S``) one line,
+        the median of their sorted J, in a band from the best to the worst seed at each rank.
     episodes : sequence of sequence of dict
         ``episodes[p][i]``: policy ``p`` on scenario ``i`` of the set.
     path : Path
         PNG file to write.
     """
-    fig = Figure(figsize=(7.5, 5.0))
+    fig = Figure()
     ax = fig.subplots()
-    for p, (policy, eps) in enumerate(zip(policies, episodes, strict=True)):
-        j = np.sort([episode_J(e) for e in eps])
-        if j.size == 0:
+    handles: list[Any] = []
+    for g, (group, members) in enumerate(policy_groups(policies).items()):
+        js = np.array([np.sort([episode_J(e) for e in episodes[p]]) for p in members])
+        if js.shape[1] == 0:
             continue
-        fraction = (np.arange(j.size) + 1) / j.size
-        style = line_style(p)
-        style["marker"] = style["marker"] if j.size <= 50 else None
-        ax.plot(fraction, j, label=policy.label, **style)
+        fraction = (np.arange(js.shape[1]) + 1) / js.shape[1]
+        style = line_style(g)
+        style["marker"] = style["marker"] if js.shape[1] <= 50 else None
+        label = group if len(members) == 1 else f"{group} (median, band: {len(members)} seeds)"
+        (line,) = ax.plot(fraction, np.median(js, axis=0), markersize=4, label=label, zorder=3, **style)
+        if len(members) > 1:
+            ax.fill_between(fraction, js.min(axis=0), js.max(axis=0), color=line.get_color(), alpha=0.2, zorder=2)
+        handles.append(line)
     ax.set_yscale("log")
     ax.set_xlabel("fraction of scenarios")
     ax.set_ylabel("objective J, sorted [-]")
     ax.set_title(f"Performance profile ({max((len(e) for e in episodes), default=0)} scenarios)")
     ax.grid(True, alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
+    if handles:
+        legend_below(fig, handles, width_in=10.0, panels_height_in=5.5)
     _save(fig, path)
 
 
