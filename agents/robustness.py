@@ -456,6 +456,19 @@ def policy_groups(policies: Sequence[PolicyEntry]) -> dict[str, list[int]]:
     return groups
 
 
+def plot_median_band(ax: Any, x: np.ndarray, ys: np.ndarray, group: str, style: dict[str, Any]) -> Any:
+    """One line for a group's rows ``ys`` (a seed each) against ``x``: their median, in a band from min to max.
+
+    A group of one row is that row, with no band. Returns the line, for the legend.
+    """
+    y = np.median(ys, axis=0) if len(ys) > 1 else ys[0]
+    label = group if len(ys) == 1 else f"{group} (median, band: {len(ys)} seeds)"
+    (line,) = ax.plot(x, y, markersize=4, label=label, zorder=3, **style)
+    if len(ys) > 1:
+        ax.fill_between(x, ys.min(axis=0), ys.max(axis=0), color=line.get_color(), alpha=0.2, zorder=2)
+    return line
+
+
 def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntry],
               episodes: Sequence[Sequence[dict[str, Any]]], path: Path) -> None:
     """The 2x2 figure of one sweep: peak load, peak follower acceleration, time to steady state and J.
@@ -488,11 +501,7 @@ def plot_axis(axis: Axis, values: Sequence[float], policies: Sequence[PolicyEntr
         for g, (group, members) in enumerate(policy_groups(policies).items()):
             ys = np.array([[float(e["metrics"][key]) if e["metrics"] is not None else np.nan for e in episodes[p]]
                            for p in members])
-            y = np.median(ys, axis=0) if len(members) > 1 else ys[0]
-            label = group if len(members) == 1 else f"{group} (median, band: {len(members)} seeds)"
-            (line,) = ax.plot(x, y, markersize=4, label=label, zorder=3, **line_style(g))
-            if len(members) > 1:
-                ax.fill_between(x, ys.min(axis=0), ys.max(axis=0), color=line.get_color(), alpha=0.2, zorder=2)
+            line = plot_median_band(ax, x, ys, group, line_style(g))
             failed = np.isnan(ys).any(axis=0)
             if failed.any():
                 any_failed = True
@@ -561,11 +570,7 @@ def plot_profile(policies: Sequence[PolicyEntry], episodes: Sequence[Sequence[di
         fraction = (np.arange(js.shape[1]) + 1) / js.shape[1]
         style = line_style(g)
         style["marker"] = style["marker"] if js.shape[1] <= 50 else None
-        label = group if len(members) == 1 else f"{group} (median, band: {len(members)} seeds)"
-        (line,) = ax.plot(fraction, np.median(js, axis=0), markersize=4, label=label, zorder=3, **style)
-        if len(members) > 1:
-            ax.fill_between(fraction, js.min(axis=0), js.max(axis=0), color=line.get_color(), alpha=0.2, zorder=2)
-        handles.append(line)
+        handles.append(plot_median_band(ax, fraction, js, group, style))
     ax.set_yscale("log")
     ax.set_xlabel("fraction of scenarios")
     ax.set_ylabel("objective J, sorted [-]")
