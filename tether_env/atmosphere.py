@@ -8,6 +8,8 @@ interpolation; the closed form here is the reference it is tested against.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -34,7 +36,7 @@ def _layer_bases() -> list[tuple[float, float, float, float]]:
             dh = _LAYERS[i + 1][0] - h_base
             t_top = t_base + lapse * dh
             if lapse == 0.0:
-                p_base = p_base * np.exp(-G0_M_S2 * dh / (GAS_CONSTANT_J_KG_K * t_base))
+                p_base = p_base * math.exp(-G0_M_S2 * dh / (GAS_CONSTANT_J_KG_K * t_base))
             else:
                 p_base = p_base * (t_top / t_base) ** (-G0_M_S2 / (GAS_CONSTANT_J_KG_K * lapse))
             t_base = t_top
@@ -71,10 +73,14 @@ def standard_atmosphere(altitude_m: float | np.ndarray) -> tuple[np.ndarray, np.
         dh = h[mask] - h_base
         t = t_base + lapse * dh
         temperature[mask] = t
+        # Element by element with the C library's exp and pow: NumPy's vector kernels for
+        # these differ by CPU (AVX-512 against AVX2) in the last bit, and a flight grows
+        # that bit into its metrics, so a table built with them would not be CPU-independent.
         if lapse == 0.0:
-            pressure[mask] = p_base * np.exp(-G0_M_S2 * dh / (GAS_CONSTANT_J_KG_K * t_base))
+            pressure[mask] = [p_base * math.exp(-G0_M_S2 * d / (GAS_CONSTANT_J_KG_K * t_base)) for d in dh.tolist()]
         else:
-            pressure[mask] = p_base * (t / t_base) ** (-G0_M_S2 / (GAS_CONSTANT_J_KG_K * lapse))
+            exponent = -G0_M_S2 / (GAS_CONSTANT_J_KG_K * lapse)
+            pressure[mask] = [p_base * math.pow(ratio, exponent) for ratio in (t / t_base).tolist()]
     density = pressure / (GAS_CONSTANT_J_KG_K * temperature)
     speed_of_sound = np.sqrt(HEAT_CAPACITY_RATIO * GAS_CONSTANT_J_KG_K * temperature)
     return density, speed_of_sound
