@@ -31,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 import sys
 import time
 from collections.abc import Sequence
@@ -204,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             f.write(json.dumps({"index": todo[k], "settings": settings, "row": row}) + "\n")
 
     run_tasks(oracle_scenario, tasks, jobs=args.jobs, address=args.ray, on_result=keep)
-    record = {"command": " ".join(["python -m agents.oracle", *(argv if argv is not None else sys.argv[1:])]),
+    record = {"command": shlex.join(["python", "-m", "agents.oracle", *(argv if argv is not None else sys.argv[1:])]),
               **settings, "wall_time_s": round(time.perf_counter() - t0, 1),
               "resumed_scenarios": len(cases) - len(todo), "scenarios": [rows[i] for i in range(len(cases))]}
     (args.out / "oracle.json").write_text(json.dumps(record, indent=1) + "\n")

@@ -54,6 +54,7 @@ import glob
 import hashlib
 import json
 import re
+import shlex
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -66,7 +67,7 @@ from tether_env.metrics import DIVERGED_J
 
 from .evaluate import episode_J, evaluate
 from .pool import check_jobs
-from .robustness import PolicyEntry, fly_all
+from .robustness import PolicyEntry, fly_all, legend_below, line_style
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept_models
 from .slew import parse_slew, slew_prefix

@@ -60,6 +60,7 @@ import argparse
 import csv
 import json
 import math
+import shlex
 import sys
 import time
 from collections.abc import Sequence
@@ -722,7 +723,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     summary = robustness(args.policies, args.out, points=args.points, scenarios=args.scenarios, first=args.first,
                          n_beads=args.n_beads, jobs=args.jobs, env_id=args.env, address=args.ray)
-    summary["command"] = " ".join(["python -m agents.robustness", *(argv if argv is not None else sys.argv[1:])])
+    summary["command"] = shlex.join(
+        ["python", "-m", "agents.robustness", *(argv if argv is not None else sys.argv[1:])]
+    )
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0
 

@@ -29,6 +29,7 @@ import argparse
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -242,7 +243,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(stopped, file=sys.stderr)
             return 130
     summary = aggregate(paths, args.seeds)
-    summary["command"] = " ".join(["python -m agents.seeds", *(argv if argv is not None else sys.argv[1:])])
+    summary["command"] = shlex.join(["python", "-m", "agents.seeds", *(argv if argv is not None else sys.argv[1:])])
     (study / "seeds.json").write_text(json.dumps(summary, indent=1) + "\n")
     print(markdown(summary), end="")
     return 0

@@ -46,6 +46,7 @@ import functools
 import inspect
 import json
 import re
+import shlex
 import signal
 import sys
 import zipfile
@@ -211,6 +212,9 @@ def _manager_class() -> type:
         def _save_config(self, saved_hyperparams: dict[str, Any]) -> None:
             """The Zoo's ``config.yml``, ``args.yml`` and ``command.txt``, and :data:`PROVENANCE` beside them."""
             super()._save_config(saved_hyperparams)
+            # The Zoo joins the command line with spaces, which drops the quotes that
+            # ``--env-kwargs observation:"'privileged'"`` needs; quoted, it pastes back into a shell.
+            (Path(self.params_path) / "command.txt").write_text(shlex.join(sys.orig_argv))
             write_provenance(Path(self.params_path), self.resume, self.trained_agent or None)
 
         # hyperparameters

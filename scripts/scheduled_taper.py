@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -73,7 +74,7 @@ def design_command(given: list[str]) -> str:
             skip = True
         elif not arg.startswith(("--json=", "--jobs=")):
             kept.append(arg)
-    return " ".join(["python scripts/scheduled_taper.py", *kept])
+    return shlex.join(["python", "scripts/scheduled_taper.py", *kept])
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None) -> dict:
         if len(scheduled[part]):
             print(f"validation {label}: scheduled {scheduled[part].mean():.4f}, taper {taper[part].mean():.4f}")
     print(f"the scheduled taper beats the taper on {np.mean(scheduled < taper):.0%} of the validation scenarios")
-    record = {"command": " ".join(["python scripts/scheduled_taper.py", *given]), "weights": weights.tolist(),
+    record = {"command": shlex.join(["python", "scripts/scheduled_taper.py", *given]), "weights": weights.tolist(),
               "search_mean_J": math.exp(es.result.fbest) if found else taper_train, "taper_search_mean_J": taper_train,
               "validation_J": scheduled.tolist(), "taper_validation_J": taper.tolist()}
     if args.json is not None:

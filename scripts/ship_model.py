@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import shutil
 import sys
 from pathlib import Path
@@ -66,13 +67,13 @@ def portable_command(command: str, root: Path = REPOSITORY) -> str:
     """A run's ``command.txt`` as typed in the repository: ``python train.py ARGS``, paths inside it relative.
 
     ``python -m agents.seeds`` starts each run with this interpreter's full path and the
-    script's; the arguments are left as they were.
+    script's; the arguments are left as they were, quoted as :func:`shlex.join` quotes them.
     """
-    words = command.split()
+    words = shlex.split(command)
     if len(words) > 1 and Path(words[1]).name == "train.py":
         words = ["python", "train.py", *words[2:]]
     prefix = f"{root}/"
-    return " ".join(w[len(prefix):] if w.startswith(prefix) else w for w in words)
+    return shlex.join(w[len(prefix):] if w.startswith(prefix) else w for w in words)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -4,6 +4,7 @@ import json
 import math
 import os
 import re
+import shlex
 import signal
 import subprocess
 import sys
@@ -551,6 +552,10 @@ def test_a_shipped_command_reads_as_typed_in_the_repository(monkeypatch):
     typed = portable_command(f"/usr/bin/python3 {ROOT}/train.py --algo ppo --seed 3 -f {ROOT}/logs/seeds/s/seed_3",
                              root=ROOT)
     assert typed == "python train.py --algo ppo --seed 3 -f logs/seeds/s/seed_3"
+    # a Zoo string value keeps the quotes the shell would otherwise strip
+    argv = [sys.executable, f"{ROOT}/train.py", "--env-kwargs", "observation:'privileged'", "-f", f"{ROOT}/logs"]
+    typed = portable_command(shlex.join(argv), root=ROOT)
+    assert shlex.split(typed) == ["python", "train.py", "--env-kwargs", "observation:'privileged'", "-f", "logs"]
 
 
 def test_a_seed_stopped_by_a_signal_ends_the_command_with_status_130_and_says_it_resumes(tmp_path, monkeypatch,

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shlex
 import sys
 import time
 from collections.abc import Sequence
@@ -277,7 +278,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out["n_scenarios"] = len(cases)
     out["n_beads"] = cases[0].n_beads
     out["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    out["command"] = " ".join(["python -m tether_env.design", *(argv if argv is not None else sys.argv[1:])])
+    out["command"] = shlex.join(["python", "-m", "tether_env.design", *(argv if argv is not None else sys.argv[1:])])
     print(f"{args.law.upper()} designed: R1 = {out['r1']:.6g}, R2 = {out['r2']:.6g}, "
           f"J = {out['objective_J']:.6g} (from {out['initial_J']:.6g}, {out['n_evaluations']} simulations)")
     path = args.json or Path(f"design_{args.law}_{args.at}.json")
