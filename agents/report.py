@@ -86,6 +86,8 @@ TERMS = ("J_accel", "J_steady", "J_load", "J_miss")
 """J's four terms (Eq. 15)."""
 RATIO_AXIS_MAX = 20.0
 """Right end of ``regret.png``'s axis of ``J / J_oracle``: the laws far off the oracle run past it."""
+FIGURE_WIDTH_IN, FIGURE_PANEL_HEIGHT_IN = 8.0, 4.5
+"""Width and panel height of ``performance_profile.png`` and ``regret.png`` [in]; the legend adds rows."""
 LAW_KINDS = ("fixed law", "privileged law")
 """The ``kind`` of a law in ``report.json``: a passive design, or a scheduled one that reads the conditions."""
 OUT_DIR = Path("docs/report")
@@ -456,28 +458,30 @@ def figures(report: dict[str, Any], flights: dict[str, dict[str, Any]], groups: 
     # rliable counts scores above a threshold: -log10 J > -log10 t is J < t
     profiles, cis = bootstrap_intervals({n: -np.log10(s) for n, s in scores.items()},
                                         lambda x: library.score_distributions(x, -np.log10(thresholds)))
-    fig = Figure(figsize=(7, 4.5))
+    # a colour and line style each (more policies than colours), the legend under the panel
+    styles = {name: {k: v for k, v in line_style(i).items() if k != "marker"} for i, name in enumerate(scores)}
+    fig = Figure()
     ax = fig.add_subplot()
     for name in scores:
-        line, = ax.plot(thresholds, profiles[name], label=name)
-        ax.fill_between(thresholds, cis[name][0], cis[name][1], color=line.get_color(), alpha=0.2)
+        ax.plot(thresholds, profiles[name], label=name, **styles[name])
+        ax.fill_between(thresholds, cis[name][0], cis[name][1], color=styles[name]["color"], alpha=0.2)
     if oracle is not None:
         ax.plot(thresholds, [np.mean(oracle < t) for t in thresholds], "k--", label=f"oracle ({oracle.size} scenarios)")
     ax.set(xscale="log", xlabel="J", ylabel="fraction of seed-scenario pairs below J",
            title=f"Performance profiles on {report['n_scenarios']} scenarios of {report['scenarios']}")
-    ax.legend(fontsize=8, loc="lower right")
+    legend_below(fig, ax.get_lines(), FIGURE_WIDTH_IN, FIGURE_PANEL_HEIGHT_IN)
     FigureCanvasAgg(fig).print_png(out / "performance_profile.png")
     if oracle is None:
         return
-    fig = Figure(figsize=(7, 4.5))
+    fig = Figure()
     ax = fig.add_subplot()
     for name, s in scores.items():
         ratio = np.sort((s[:, :oracle.size] / oracle).ravel())
-        ax.plot(ratio, np.arange(1, ratio.size + 1) / ratio.size, label=name)
+        ax.plot(ratio, np.arange(1, ratio.size + 1) / ratio.size, label=name, **styles[name])
     ax.axvline(1.0, color="k", lw=0.8, ls="--")
     ax.set(xscale="log", xlim=(0.5, RATIO_AXIS_MAX), xlabel="J / J_oracle", ylabel="fraction of seed-scenario pairs",
            title=f"Regret against the oracle on {oracle.size} scenarios (axis cut at {RATIO_AXIS_MAX:g})")
-    ax.legend(fontsize=8, loc="lower right")
+    legend_below(fig, ax.get_lines()[:len(scores)], FIGURE_WIDTH_IN, FIGURE_PANEL_HEIGHT_IN)
     FigureCanvasAgg(fig).print_png(out / "regret.png")
 
 
@@ -512,7 +516,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     flights = fly_policies(entries, args.scenarios, args.first, args.n_beads, args.out, args.jobs, args.ray)
     oracle = json.loads(args.oracle.read_text()) if args.oracle.is_file() else None
     report = build_report(controllers, laws, flights, oracle, args.scenarios, privileged)
-    report["command"] = " ".join(["python -m agents.report", *(argv if argv is not None else sys.argv[1:])])
+    report["command"] = shlex.join(["python", "-m", "agents.report", *(argv if argv is not None else sys.argv[1:])])
     (args.out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     (args.out / "report.md").write_text(markdown(report))
     groups = {c.label: [f"{c.label}/{s}" for s in c.seeds] for c in controllers}
