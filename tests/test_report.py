@@ -94,8 +94,8 @@ def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_th
     # a limit wider than the action range flies the model as it is, on its training's validation scenarios
     model = Path("models/residual.zip")
     assert c.validation_J == report.slewed_validation_J(str(model), model)
-    # its kept evaluation's J, to the last bit on the CPU it was trained on (see the test below)
-    assert c.validation_J == pytest.approx(report.kept_validation_J(model), rel=1e-3)
+    # its kept evaluation's J, to the last bit on both CPUs tried, AVX2 and AVX-512 (see the test below)
+    assert c.validation_J == report.kept_validation_J(model)
     assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
 
@@ -132,10 +132,10 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
 
     The report's cache is keyed on a digest of all of ``tether_env`` and ``agents``, so any change
     there flies every flight again; this checks, without the sealed test set, that the figures on
-    file still come from the code as it is. To the last bit on the CPU they were flown on; to
-    1e-5 of each term elsewhere: NumPy's SIMD dispatch (AVX-512 or AVX2) moves the last bits of
-    its transcendental functions, and the no-brake flight that sets the miss distance grows them
-    to 5e-4 ft, 3.6e-6 of J_miss at the design point (every other term within 1e-10).
+    file still come from the code as it is. The physics flies the same on any CPU (the atmosphere
+    table is built with the C library's functions, not NumPy's vector ones), so a flight comes
+    back to the last bit; one on the scheduled taper to 1e-8 of each term, since its R1 is an
+    OpenBLAS dot product whose order of addition depends on the CPU (3.5e-9 seen).
     """
     from agents.robustness import PolicyEntry, fly_all
 
@@ -145,5 +145,9 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
                        n_beads=key["n_beads"], jobs=1)
     flight = report._flight(flown[0])
     assert flight["scenario"] == record["design_point"]["scenario"]
-    assert {k: v for k, v in flight.items() if k != "scenario"} == pytest.approx(
-        {k: v for k, v in record["design_point"].items() if k != "scenario"}, rel=1e-5)
+    flown_metrics = {k: v for k, v in flight.items() if k != "scenario"}
+    kept_metrics = {k: v for k, v in record["design_point"].items() if k != "scenario"}
+    if "scheduled" in label:
+        assert flown_metrics == pytest.approx(kept_metrics, rel=1e-8)
+    else:
+        assert flown_metrics == kept_metrics
