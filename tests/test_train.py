@@ -545,6 +545,20 @@ def test_a_run_records_its_command_and_revision_and_a_resume_adds_to_the_record(
     assert [r["checkpoint"] for r in record["resumes"]] == ["rl_model_64_steps.zip", "rl_model_128_steps.zip"]
 
 
+def test_a_run_records_its_command_quoted_as_the_shell_needs(tmp_path, monkeypatch):
+    from agents.train import PROVENANCE, experiment
+
+    manager = experiment("ppo", log_folder=tmp_path)
+    argv = ["python", "train.py", "--env-kwargs", "observation:'privileged'", "-f", str(tmp_path)]
+    monkeypatch.setattr(sys, "orig_argv", argv)
+    folder = Path(manager.params_path)
+    folder.mkdir(parents=True)
+    manager._save_config({})
+    command = (folder / "command.txt").read_text()
+    assert shlex.split(command) == argv  # the Zoo's own joined them with spaces, and the quotes were lost
+    assert json.loads((folder / PROVENANCE).read_text())["command"] == command
+
+
 def test_a_shipped_command_reads_as_typed_in_the_repository(monkeypatch):
     monkeypatch.syspath_prepend(str(ROOT / "scripts"))
     from ship_model import portable_command
