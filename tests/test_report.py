@@ -128,14 +128,15 @@ def test_a_controller_beats_a_law_only_with_its_whole_interval_below():
                                    "residual_scheduled_slew_seed_3", "residual_scheduled_slew_loop_seed_2",
                                    "rate_seed_0", "force_seed_0"])
 def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
-    """Each kind of policy's design-point flight kept in docs/report/flights, flown again here.
+    """Each kind of policy's design-point flight kept in docs/report/flights, flown again here, to the last bit.
 
     The report's cache is keyed on a digest of all of ``tether_env`` and ``agents``, so any change
     there flies every flight again; this checks, without the sealed test set, that the figures on
     file still come from the code as it is. The physics flies the same on any CPU (the atmosphere
-    table is built with the C library's functions, not NumPy's vector ones), so a flight comes
-    back to the last bit; one on the scheduled taper to 1e-8 of each term, since its R1 is an
-    OpenBLAS dot product whose order of addition depends on the CPU (3.5e-9 seen).
+    table is built with the C library's functions, not NumPy's vector ones): every design-point
+    flight came back to the last bit on an AVX2 and an AVX-512 CPU. On the test scenarios those on
+    the scheduled taper moved by up to 3.5e-9, its R1 being an OpenBLAS dot product whose order of
+    addition depends on the CPU.
     """
     from agents.robustness import PolicyEntry, fly_all
 
@@ -143,11 +144,4 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
     key = record["key"]
     (flown,) = fly_all([PolicyEntry(label, key["spec"])], scenario_set("design_point", n_beads=key["n_beads"]),
                        n_beads=key["n_beads"], jobs=1)
-    flight = report._flight(flown[0])
-    assert flight["scenario"] == record["design_point"]["scenario"]
-    flown_metrics = {k: v for k, v in flight.items() if k != "scenario"}
-    kept_metrics = {k: v for k, v in record["design_point"].items() if k != "scenario"}
-    if "scheduled" in label:
-        assert flown_metrics == pytest.approx(kept_metrics, rel=1e-8)
-    else:
-        assert flown_metrics == kept_metrics
+    assert report._flight(flown[0]) == record["design_point"]
