@@ -40,7 +40,7 @@ from agents.pool import run_tasks
 from agents.scenarios import scenario_set
 from tether_env.design import DISTRIBUTION_SEED
 from tether_env.params import Scenario, ScenarioRanges
-from tether_env.schedule import CLIP, FEATURES, condition_features
+from tether_env.schedule import FEATURES, schedule_factor
 
 STEP = 0.3
 """CMA-ES's initial step in each weight [-]: a third of an e-fold of R1."""
@@ -54,7 +54,7 @@ def scheduled_law(weights: np.ndarray, scenario: Scenario) -> te.ReelLaw:
     law = te.ScheduledLaw(taper, {"r1": tuple(weights[:5])}).law_for(scenario)
     if len(weights) == 5:
         return law
-    r2 = taper.r2 * math.exp(float(np.clip(condition_features(scenario) @ weights[5:], -CLIP, CLIP)))
+    r2 = taper.r2 * schedule_factor(scenario, weights[5:])
     return replace(law, r2=min(r2, RATE_CAP_MAX_FPS))
 
 

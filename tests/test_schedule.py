@@ -12,7 +12,7 @@ import pytest
 import tether_env
 from tether_env import Scenario, ScenarioRanges, ScheduledLaw, load_design, load_schedule, simulate
 from tether_env.design import passive_law_from_spec
-from tether_env.schedule import CLIP, FEATURES, condition_features, law_for
+from tether_env.schedule import CLIP, FEATURES, condition_features, law_for, schedule_factor
 
 TAPER = load_design("taper", "distribution")
 
@@ -45,6 +45,18 @@ def test_zero_weights_are_the_base_law_and_each_weight_scales_its_condition():
     clipped = ScheduledLaw(TAPER, {"r1": (100.0, 0.0, 0.0, 0.0, 0.0)}).law_for(scenario)
     assert clipped.r1 == pytest.approx(TAPER.r1 * math.exp(CLIP), rel=1e-12)
     assert law_for(TAPER, scenario) is TAPER
+
+
+def test_the_schedule_adds_its_terms_in_order_so_every_cpu_gets_the_same_bits():
+    """``w . f`` is summed left to right, as no BLAS kernel promises: the factor is that sum's exp to the bit."""
+    weights = (0.5537053524140064, -0.603632225260384, 0.13155674374767656, 0.5857054376777399, -0.21771778761516594)
+    for scenario in (Scenario(), Scenario(mass_ratio=0.0072, drop_speed_fps=412.4, drag_ratio=4.7)):
+        exponent = 0.0
+        for f, w in zip(condition_features(scenario).tolist(), weights, strict=True):
+            exponent += f * w
+        assert schedule_factor(scenario, weights) == math.exp(exponent)
+        assert schedule_factor(scenario, np.asarray(weights)) == math.exp(exponent)
+    assert schedule_factor(Scenario(), (-100.0, 0.0, 0.0, 0.0, 0.0)) == math.exp(-CLIP)
 
 
 @pytest.mark.parametrize(("weights", "message"), [

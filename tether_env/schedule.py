@@ -53,6 +53,20 @@ def condition_features(scenario: Scenario) -> np.ndarray:
     ])
 
 
+def schedule_factor(scenario: Scenario, weights: tuple[float, ...] | np.ndarray) -> float:
+    """``exp(clip(w . f, -5, 5))``: the factor a schedule with ``weights`` puts on its parameter [-].
+
+    The dot product is added up term by term in the order of :data:`FEATURES`, neither by
+    BLAS, whose kernels add in an order that depends on the CPU, nor by :func:`sum`, which
+    compensates since Python 3.12: the law, and every flight of it, is then the same to the
+    last bit on any machine and any Python.
+    """
+    exponent = 0.0
+    for f, w in zip(condition_features(scenario).tolist(), np.asarray(weights, dtype=float).tolist(), strict=True):
+        exponent += f * w
+    return math.exp(min(max(exponent, -CLIP), CLIP))
+
+
 @dataclass(frozen=True)
 class ScheduledLaw:
     """A base law with some parameters scheduled on the scenario's conditions (module docstring).
@@ -76,9 +90,7 @@ class ScheduledLaw:
 
     def law_for(self, scenario: Scenario) -> ReelLaw:
         """The base law with each scheduled parameter set for ``scenario``."""
-        f = condition_features(scenario)
-        values = {p: getattr(self.base, p) * math.exp(float(np.clip(f @ np.asarray(w), -CLIP, CLIP)))
-                  for p, w in self.weights.items()}
+        values = {p: getattr(self.base, p) * schedule_factor(scenario, w) for p, w in self.weights.items()}
         return replace(self.base, **values)  # type: ignore[type-var]
 
 
