@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shlex
 import sys
 import time
 from collections.abc import Sequence
@@ -44,6 +43,7 @@ from tether_env.design import design, load_design
 from tether_env.laws import PROFILE_KNOTS, ProfileBrake, ReelLaw, TaperedRateLimit
 from tether_env.metrics import DIVERGED_J
 from tether_env.params import Scenario
+from tether_env.provenance import command_line
 from tether_env.simulate import SimulationDivergedError, simulate
 
 from .evaluate import scenario_conditions
@@ -205,7 +205,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             f.write(json.dumps({"index": todo[k], "settings": settings, "row": row}) + "\n")
 
     run_tasks(oracle_scenario, tasks, jobs=args.jobs, address=args.ray, on_result=keep)
-    record = {"command": shlex.join(["python", "-m", "agents.oracle", *(argv if argv is not None else sys.argv[1:])]),
+    record = {"command": command_line("agents.oracle", argv),
               **settings, "wall_time_s": round(time.perf_counter() - t0, 1),
               "resumed_scenarios": len(cases) - len(todo), "scenarios": [rows[i] for i in range(len(cases))]}
     (args.out / "oracle.json").write_text(json.dumps(record, indent=1) + "\n")

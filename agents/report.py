@@ -54,7 +54,6 @@ import glob
 import hashlib
 import json
 import re
-import shlex
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -64,6 +63,7 @@ from typing import Any
 import numpy as np
 
 from tether_env.metrics import DIVERGED_J
+from tether_env.provenance import command_line
 
 from .evaluate import episode_J, evaluate
 from .pool import check_jobs
@@ -516,7 +516,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     flights = fly_policies(entries, args.scenarios, args.first, args.n_beads, args.out, args.jobs, args.ray)
     oracle = json.loads(args.oracle.read_text()) if args.oracle.is_file() else None
     report = build_report(controllers, laws, flights, oracle, args.scenarios, privileged)
-    report["command"] = shlex.join(["python", "-m", "agents.report", *(argv if argv is not None else sys.argv[1:])])
+    report["command"] = command_line("agents.report", argv)
     (args.out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     (args.out / "report.md").write_text(markdown(report))
     groups = {c.label: [f"{c.label}/{s}" for s in c.seeds] for c in controllers}

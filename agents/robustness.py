@@ -60,7 +60,6 @@ import argparse
 import csv
 import json
 import math
-import shlex
 import sys
 import time
 from collections.abc import Sequence
@@ -79,6 +78,7 @@ from matplotlib.transforms import blended_transform_factory
 import tether_env  # noqa: F401  (registers the envs, in every worker too)
 from tether_env.metrics import DIVERGED_J
 from tether_env.params import Scenario, ScenarioRanges
+from tether_env.provenance import command_line
 
 from .evaluate import SUMMARY_KEYS, episode_J, evaluate, statistics
 from .pool import run_tasks
@@ -723,9 +723,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     summary = robustness(args.policies, args.out, points=args.points, scenarios=args.scenarios, first=args.first,
                          n_beads=args.n_beads, jobs=args.jobs, env_id=args.env, address=args.ray)
-    summary["command"] = shlex.join(
-        ["python", "-m", "agents.robustness", *(argv if argv is not None else sys.argv[1:])]
-    )
+    summary["command"] = command_line("agents.robustness", argv)
     (args.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     return 0
 

@@ -29,7 +29,6 @@ import argparse
 import json
 import os
 import re
-import shlex
 import shutil
 import subprocess
 import sys
@@ -38,6 +37,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from tether_env.provenance import command_line
 
 from .pool import check_jobs, run_tasks
 
@@ -243,7 +244,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(stopped, file=sys.stderr)
             return 130
     summary = aggregate(paths, args.seeds)
-    summary["command"] = shlex.join(["python", "-m", "agents.seeds", *(argv if argv is not None else sys.argv[1:])])
+    summary["command"] = command_line("agents.seeds", argv)
     (study / "seeds.json").write_text(json.dumps(summary, indent=1) + "\n")
     print(markdown(summary), end="")
     return 0

@@ -21,8 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shlex
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -36,6 +34,7 @@ from scipy.optimize import minimize
 from ..laws import LAWS, ReelLaw, make_law
 from ..metrics import DIVERGED_J
 from ..params import ObjectiveParams, Scenario, ScenarioRanges
+from ..provenance import command_line
 from ..schedule import PassiveLaw, ScheduledLaw
 from ..simulate import SimulationDivergedError, simulate
 
@@ -278,7 +277,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out["n_scenarios"] = len(cases)
     out["n_beads"] = cases[0].n_beads
     out["wall_time_s"] = round(time.perf_counter() - t0, 1)
-    out["command"] = shlex.join(["python", "-m", "tether_env.design", *(argv if argv is not None else sys.argv[1:])])
+    out["command"] = command_line("tether_env.design", argv)
     print(f"{args.law.upper()} designed: R1 = {out['r1']:.6g}, R2 = {out['r2']:.6g}, "
           f"J = {out['objective_J']:.6g} (from {out['initial_J']:.6g}, {out['n_evaluations']} simulations)")
     path = args.json or Path(f"design_{args.law}_{args.at}.json")
