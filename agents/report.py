@@ -17,8 +17,9 @@ Every seed of every controller and every fixed law flies the same pinned scenari
 (``--scenarios``, the sealed ``test`` set by default, ``--first K`` of them) and the
 paper's design point, through :func:`agents.robustness.fly_all` (a local pool or a Ray
 cluster). Each policy's flights are kept in ``OUT/flights/`` with what made them (the
-specification, a digest of the model file, one of the code and data that fly it, the
-scenarios), so a rerun flies only what changed. From them, for each controller and each fixed law:
+specification, a digest of the model file, one of the code and data that fly it
+(:func:`package_digest`), the scenarios), so a rerun flies only what changed. From them,
+for each controller and each fixed law:
 
 - the mean and the interquartile mean (IQM) of J, with 95 % stratified-bootstrap
   intervals over seeds (``rliable``; a fixed law is one deterministic run, its interval
@@ -50,6 +51,7 @@ scenarios, the fixed laws' yardsticks or the oracle; this module joins them.
 from __future__ import annotations
 
 import argparse
+import ast
 import glob
 import hashlib
 import json
@@ -174,20 +176,55 @@ def parse_controllers(text: str) -> list[Controller]:
     return out
 
 
+FLIGHT_ROOT = "evaluate"
+"""The module of :mod:`agents` that flies a policy (:func:`agents.evaluate.evaluate`)."""
+
+
+def flight_modules(root: str = FLIGHT_ROOT) -> list[Path]:
+    """The files of :mod:`agents` that fly a policy: ``root`` and every module it imports, in turn.
+
+    Read from the ``import`` statements (those inside functions too), so a module the
+    flights come to import joins the digest by itself, and one they do not (the report,
+    the plots, training) can change without flying the report again.
+    """
+    folder = Path(__file__).parent
+    found: list[Path] = []
+    todo = [root]
+    while todo:
+        file = folder / f"{todo.pop()}.py"
+        if file in found:
+            continue
+        found.append(file)
+        for node in ast.walk(ast.parse(file.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                names = [node.module] if node.module else [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom | ast.Import):
+                modules = [node.module or ""] if isinstance(node, ast.ImportFrom) else [a.name for a in node.names]
+                names = [m.removeprefix("agents.") for m in modules if m.startswith("agents.")]
+            else:
+                continue
+            todo += [name for name in names if (folder / f"{name}.py").is_file()]
+    return sorted(found)
+
+
 def package_digest() -> str:
-    """sha256 over the source and data of ``tether_env`` and ``agents`` (this module aside).
+    """sha256 over what flies a policy: ``tether_env``, :func:`flight_modules` and ``agents/data``.
 
     Any change to the physics, a law, a design, the scenario sets or the evaluation loop
-    changes it, so flights on file are flown again.
+    changes it, so flights on file are flown again; a change to the report, the plots or
+    training does not.
     """
     import tether_env
 
+    package = Path(tether_env.__file__).parent
+    agents = Path(__file__).parent
+    files = [f for f in sorted(package.rglob("*")) if f.is_file() and f.suffix in (".py", ".json", ".yml")]
+    files += flight_modules() + sorted((agents / "data").glob("*.json"))
     digest = hashlib.sha256()
-    for root in (Path(tether_env.__file__).parent, Path(__file__).parent):
-        for file in sorted(root.rglob("*")):
-            if file.is_file() and file.suffix in (".py", ".json", ".yml") and file != Path(__file__):
-                digest.update(f"{root.name}/{file.relative_to(root)}".encode())
-                digest.update(file.read_bytes())
+    for file in files:
+        root = package if file.is_relative_to(package) else agents
+        digest.update(f"{root.name}/{file.relative_to(root)}".encode())
+        digest.update(file.read_bytes())
     return digest.hexdigest()
 
 

@@ -130,13 +130,10 @@ def test_a_controller_beats_a_law_only_with_its_whole_interval_below():
 def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
     """Each kind of policy's design-point flight kept in docs/report/flights, flown again here, to the last bit.
 
-    The report's cache is keyed on a digest of all of ``tether_env`` and ``agents``, so any change
-    there flies every flight again; this checks, without the sealed test set, that the figures on
-    file still come from the code as it is. The physics flies the same on any CPU (the atmosphere
-    table is built with the C library's functions, not NumPy's vector ones): every design-point
-    flight came back to the last bit on an AVX2 and an AVX-512 CPU. On the test scenarios those on
-    the scheduled taper moved by up to 3.5e-9, its R1 being an OpenBLAS dot product whose order of
-    addition depends on the CPU.
+    This checks, without the sealed test set, that the figures on file still come from the
+    code as it is. The physics and the schedule fly the same on any CPU (the atmosphere table
+    is built with the C library's functions, not NumPy's vector ones; the schedule's dot
+    product is added up in a fixed order, not by BLAS).
     """
     from agents.robustness import PolicyEntry, fly_all
 
@@ -145,3 +142,18 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
     (flown,) = fly_all([PolicyEntry(label, key["spec"])], scenario_set("design_point", n_beads=key["n_beads"]),
                        n_beads=key["n_beads"], jobs=1)
     assert report._flight(flown[0]) == record["design_point"]
+
+
+def test_the_flights_on_file_were_flown_by_the_code_as_it_is():
+    """Every flight file's key holds the digest of the code that flies now: none is left from older code."""
+    digest = report.package_digest()
+    stale = [f.name for f in sorted(Path("docs/report/flights").glob("*.json"))
+             if json.loads(f.read_text())["key"]["package"] != digest]
+    assert not stale, f"flown by other code; run scripts/make_report.sh: {stale}"
+
+
+def test_the_digest_covers_the_modules_that_fly_and_not_the_report_or_training():
+    names = {path.stem for path in report.flight_modules()}
+    assert {"evaluate", "baselines", "scenarios", "slew", "trained"} <= names
+    assert not names & {"report", "robustness", "seeds", "train", "oracle"}
+    assert {path.stem for path in report.flight_modules("robustness")} >= names | {"robustness", "pool"}
