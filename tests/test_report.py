@@ -99,6 +99,16 @@ def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_th
     assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
 
+@pytest.mark.parametrize("name", ["residual_scheduled", "residual_scheduled_slew_loop"])
+def test_a_model_on_the_schedule_repeats_its_kept_evaluation_to_the_last_bit(name):
+    """The schedule's R1 is added up in a fixed order, so a residual on it flies its kept evaluation's bits.
+
+    With the dot product left to OpenBLAS, both came back 5e-13 off on this AVX-512 CPU.
+    """
+    model = Path(f"models/{name}.zip")
+    assert report.slewed_validation_J(str(model), model) == report.kept_validation_J(model)
+
+
 def test_the_intervals_are_the_same_for_the_same_scores():
     from agents.seeds import interval_estimates
 
@@ -131,9 +141,9 @@ def test_the_report_s_flights_on_file_are_what_the_code_flies_now(label):
     """Each kind of policy's design-point flight kept in docs/report/flights, flown again here, to the last bit.
 
     This checks, without the sealed test set, that the figures on file still come from the
-    code as it is. The physics and the schedule fly the same on any CPU (the atmosphere table
-    is built with the C library's functions, not NumPy's vector ones; the schedule's dot
-    product is added up in a fixed order, not by BLAS).
+    code as it is. The physics and the schedule flew the same bits on an AVX2 and an AVX-512
+    CPU (the atmosphere table is built with the C library's functions, not NumPy's vector
+    ones; the schedule's dot product is added up in a fixed order, not by BLAS).
     """
     from agents.robustness import PolicyEntry, fly_all
 
