@@ -176,16 +176,13 @@ def parse_controllers(text: str) -> list[Controller]:
     return out
 
 
-FLIGHT_ROOT = "evaluate"
-"""The module of :mod:`agents` that flies a policy (:func:`agents.evaluate.evaluate`)."""
-
-
-def flight_modules(root: str = FLIGHT_ROOT) -> list[Path]:
+def flight_modules(root: str = "evaluate") -> list[Path]:
     """The files of :mod:`agents` that fly a policy: ``root`` and every module it imports, in turn.
 
-    Read from the ``import`` statements (those inside functions too), so a module the
-    flights come to import joins the digest by itself, and one they do not (the report,
-    the plots, training) can change without flying the report again.
+    ``root`` is the module of :func:`agents.evaluate.evaluate`. Read from the ``import``
+    statements (those inside functions too), so a module the flights come to import joins
+    the digest by itself, and one they do not (the report, the plots, training) can change
+    without flying the report again.
     """
     folder = Path(__file__).parent
     found: list[Path] = []

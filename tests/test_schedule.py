@@ -49,7 +49,7 @@ def test_zero_weights_are_the_base_law_and_each_weight_scales_its_condition():
 
 def test_the_schedule_adds_its_terms_in_order_so_every_cpu_gets_the_same_bits():
     """``w . f`` is summed left to right, as no BLAS kernel promises: the factor is that sum's exp to the bit."""
-    weights = (0.5537053524140064, -0.603632225260384, 0.13155674374767656, 0.5857054376777399, -0.21771778761516594)
+    weights = load_schedule().weights["r1"]
     for scenario in (Scenario(), Scenario(mass_ratio=0.0072, drop_speed_fps=412.4, drag_ratio=4.7)):
         exponent = 0.0
         for f, w in zip(condition_features(scenario).tolist(), weights, strict=True):
