@@ -17,7 +17,8 @@ Every seed of every controller and every fixed law flies the same pinned scenari
 (``--scenarios``, the sealed ``test`` set by default, ``--first K`` of them) and the
 paper's design point, through :func:`agents.robustness.fly_all` (a local pool or a Ray
 cluster). Each policy's flights are kept in ``OUT/flights/`` with what made them (the
-specification, a digest of the model file, one of the code and data that fly it
+specification, a digest of the model's files (its weights, configuration and
+normalisation statistics), one of the code and data that fly it
 (:func:`package_digest`), the scenarios), so a rerun flies only what changed. From them,
 for each controller and each fixed law:
 
@@ -73,6 +74,7 @@ from .robustness import PolicyEntry, fly_all, legend_below, line_style
 from .scenarios import CONDITIONS, scenario_set
 from .seeds import BOOTSTRAP_REPS, bootstrap_intervals, interval_estimates, kept_models
 from .slew import parse_slew, slew_prefix
+from .trained import model_files
 
 DEFAULT_LAWS = ("llm:distribution", "lrm:distribution", "taper:distribution",
                 "llm:design_point", "lrm:design_point", "taper:design_point")
@@ -226,10 +228,16 @@ def package_digest() -> str:
 
 
 def _digest(spec: str) -> str | None:
-    """A model file's sha256 (None for a fixed law's specification)."""
+    """sha256 over a model's files, :func:`agents.trained.model_files` (None for a fixed law's specification)."""
     slew = parse_slew(spec)
     path = Path(spec if slew is None else slew[1])
-    return hashlib.sha256(path.read_bytes()).hexdigest() if path.suffix == ".zip" else None
+    if path.suffix != ".zip":
+        return None
+    digest = hashlib.sha256()
+    for file in model_files(path).paths():
+        digest.update(file.name.encode())
+        digest.update(file.read_bytes())
+    return digest.hexdigest()
 
 
 def _flight(episode: dict[str, Any]) -> dict[str, Any]:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 import pickle
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +51,7 @@ def algorithm_class(algo: str) -> Any:
     raise ValueError(f"algo must be one of {list(ALGORITHMS)}, got {algo!r}")
 
 
-def zoo_run_config(path: Path) -> tuple[dict[str, Any], Path | None] | None:
+def zoo_run_config(path: Path) -> tuple[dict[str, Any], Path] | None:
     """A model in a run folder of the RL Zoo: its configuration and its ``<env>`` folder, or None."""
     import yaml
 
@@ -115,21 +116,52 @@ class TrainedPolicy:
         return action, state
 
 
+@dataclass(frozen=True)
+class ModelFiles:
+    """Where a trained model's parts lie (the module docstring's layouts): what :func:`load_trained` reads.
+
+    ``config`` is the training configuration read from ``config_files`` (the Zoo run's
+    ``args.yml`` and ``config.yml``, or ``NAME.config.json``; empty, and no files, if
+    there is none); ``statistics`` the ``VecNormalize`` file, if any; ``zoo_folder`` the
+    Zoo run's ``<env>`` folder, if the model is in one.
+    """
+
+    model: Path
+    config: dict[str, Any]
+    config_files: tuple[Path, ...]
+    statistics: Path | None
+    zoo_folder: Path | None
+
+    def paths(self) -> tuple[Path, ...]:
+        """Every file a flight of the model depends on, the model first."""
+        return (self.model, *self.config_files, *(() if self.statistics is None else (self.statistics,)))
+
+
+def model_files(path: str | Path) -> ModelFiles:
+    """The files of the trained model at ``path`` (a ``.zip``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no trained model at {path}")
+    zoo = zoo_run_config(path)
+    if zoo is not None:
+        config, folder = zoo
+        config_files: tuple[Path, ...] = (folder / "args.yml", folder / "config.yml")
+    elif (config_path := _sibling(path, ".config.json", "config.json")) is not None:
+        config, folder, config_files = json.loads(config_path.read_text()), None, (config_path,)
+    else:
+        config, folder, config_files = {}, None, ()
+    statistics = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl", folder)
+    return ModelFiles(path, config, config_files, statistics, folder)
+
+
 def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, dict[str, Any]]:
     """A trained model as a policy, and its training configuration (``"env"``, ``"env_kwargs"``, ...; empty if none).
 
     The algorithm comes from the saved configuration; without one, each algorithm is tried.
+    It reads the files of :func:`model_files` and no others.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"no trained model at {path}")
-    config: dict[str, Any] = {}
-    zoo = zoo_run_config(path)
-    folder = None
-    if zoo is not None:
-        config, folder = zoo
-    elif (config_path := _sibling(path, ".config.json", "config.json")) is not None:
-        config = json.loads(config_path.read_text())
+    files = model_files(path)
+    path, config, stats_path = files.model, files.config, files.statistics
     names = [config["algo"]] if "algo" in config else list(ALGORITHMS)
     model = None
     errors = []
@@ -142,8 +174,7 @@ def load_trained(path: str | Path, device: str = "cpu") -> tuple[TrainedPolicy, 
     if model is None:
         raise ValueError(f"could not load {path} with any of {names}: {'; '.join(errors)}")
     normalization = None
-    stats_path = _sibling(path, ".vecnormalize.pkl", "vecnormalize.pkl", folder)
-    if zoo is not None and path.name == "best_model.zip" and stats_path is not None \
+    if files.zoo_folder is not None and path.name == "best_model.zip" and stats_path is not None \
             and stats_path.name != "best_model.vecnormalize.pkl":
         warnings.warn(f"{path} has no best_model.vecnormalize.pkl beside it (a run from before it was kept, or "
                       f"the Zoo's own): flown with {stats_path}, the final statistics, not its evaluation's",

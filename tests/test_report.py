@@ -1,6 +1,7 @@
 """The report: its figures from a score matrix, its checks of the oracle's file, and one tiny run end to end."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +11,7 @@ pytest.importorskip("rliable")
 
 import agents.report as report
 from agents.scenarios import scenario_set
+from agents.trained import model_files
 
 
 def test_figures_of_a_score_matrix():
@@ -98,6 +100,23 @@ def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_th
     assert c.validation_J == report.kept_validation_J(model)
     assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
+
+
+def test_a_model_s_digest_covers_its_configuration_and_statistics_as_well_as_its_weights(tmp_path):
+    """A new statistics or configuration file beside an unchanged ``.zip`` flies again."""
+    for suffix in (".zip", ".config.json", ".vecnormalize.pkl"):
+        shutil.copy(f"models/residual{suffix}", tmp_path / f"residual{suffix}")
+    model = tmp_path / "residual.zip"
+    assert [p.name for p in model_files(model).paths()] == ["residual.zip", "residual.config.json",
+                                                             "residual.vecnormalize.pkl"]
+    seen = {report._digest(str(model))}
+    for suffix in (".vecnormalize.pkl", ".config.json"):
+        with (tmp_path / f"residual{suffix}").open("ab") as f:
+            f.write(b" ")
+        seen.add(report._digest(str(model)))
+    (tmp_path / "residual.vecnormalize.pkl").unlink()  # flown without statistics: another flight again
+    seen.add(report._digest(str(model)))
+    assert len(seen) == 4
 
 @pytest.mark.parametrize("name", ["residual_scheduled", "residual_scheduled_slew_loop"])
 def test_a_model_on_the_schedule_repeats_its_kept_evaluation_to_the_last_bit(name):
