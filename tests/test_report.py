@@ -101,7 +101,6 @@ def test_a_slewed_controller_is_ranked_on_its_validation_scenarios_flown_with_th
     assert report._digest("slew:2:models/residual.zip") == report._digest("models/residual.zip")
 
 
-
 def test_a_model_s_digest_covers_its_configuration_and_statistics_as_well_as_its_weights(tmp_path):
     """A new statistics or configuration file beside an unchanged ``.zip`` flies again."""
     for suffix in (".zip", ".config.json", ".vecnormalize.pkl"):
@@ -117,6 +116,7 @@ def test_a_model_s_digest_covers_its_configuration_and_statistics_as_well_as_its
     (tmp_path / "residual.vecnormalize.pkl").unlink()  # flown without statistics: another flight again
     seen.add(report._digest(str(model)))
     assert len(seen) == 4
+
 
 @pytest.mark.parametrize("name", ["residual_scheduled", "residual_scheduled_slew_loop"])
 def test_a_model_on_the_schedule_repeats_its_kept_evaluation_to_the_last_bit(name):
