@@ -10,6 +10,7 @@ node 0 the lead, node n the follower; element i joins nodes i and i + 1.
 from __future__ import annotations
 
 import functools
+import importlib
 import math
 
 import numpy as np
@@ -715,6 +716,23 @@ def test_mirrored_set_up_gives_mirrored_trajectory() -> None:
     np.testing.assert_allclose(b.vel * [1.0, -1.0, 1.0], a.vel, rtol=0.0, atol=1e-9)
     np.testing.assert_allclose(rb.follower_position_ft * [1.0, -1.0, 1.0], ra.follower_position_ft, atol=1e-9)
     np.testing.assert_allclose(rb.element_tension_lbf, ra.element_tension_lbf, rtol=1e-12, atol=1e-9)
+
+
+def test_a_flight_is_the_same_however_often_its_record_buffers_grow(monkeypatch) -> None:
+    """Buffers that start with room for the whole flight give every record and metric of ones that grow from 3 rows."""
+    simulate_module = importlib.import_module("tether_env.simulate")
+    scenario = te.Scenario(n_beads=10)
+    roomy = te.simulate("lrm", scenario)
+    monkeypatch.setattr(simulate_module, "RECORD_SPAN_S", 0.01)  # 3 rows of 5 ms
+    growths = []
+    grow = simulate_module.Deployment._grow
+    monkeypatch.setattr(simulate_module.Deployment, "_grow", lambda sim: growths.append(1) or grow(sim))
+    grown = te.simulate("lrm", scenario)
+    assert len(growths) > 10 and roomy.time_s.size > 8000
+    assert roomy.metrics == grown.metrics
+    for name, value in vars(roomy).items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(getattr(grown, name), value, err_msg=name)
 
 
 # --------------------------------------------------------------------- 12. LRM halving

@@ -18,6 +18,15 @@ from .params import ObjectiveParams, Scenario, check_range
 from .result import DeploymentResult
 from .units import FOOT_M, POUND_FORCE_N, STANDARD_GRAVITY_M_S2
 
+RECORD_SPAN_S = 60.0
+"""Flight time the record buffers hold from the start [s]: a fall from the paper's 25,000 ft
+takes 43-46 s over the randomised ranges, so a flight to the ground seldom grows them (each
+growth copies every record so far, 5 % of an episode's time at 100 beads when they started
+at 1024 rows). Untouched rows cost no memory: NumPy's zeros come from the system lazily."""
+RECORD_START_MAX_BYTES = 2**27
+"""Most bytes the element-tension records take to start with (a fine record interval on a
+fine line starts smaller and grows as it fills)."""
+
 
 class SimulationDivergedError(RuntimeError):
     """The simulation left the physical range (non-finite state, absurd speed or strain)."""
@@ -103,7 +112,8 @@ class Deployment:
         else:
             self.pos, self.vel, self.sc = dyn.deployed_state(self.scenario, self.params, positions_m, velocities_m_s)
         self.brake = self.law.coefficients(self.scenario.tether.length_ft)
-        rows = 1024
+        span_rows = math.ceil(RECORD_SPAN_S / (self.dt * self.steps_per_record)) + 1
+        rows = min(span_rows, max(1024, RECORD_START_MAX_BYTES // (8 * (self.n_nodes - 1))))
         self._rec = np.zeros((rows, dyn.N_RECORD))
         self._rec_tension = np.zeros((rows, self.n_nodes - 1))
         self._n_rec = 0
