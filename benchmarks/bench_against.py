@@ -60,8 +60,17 @@ def described(model):
 """
 """The PPO hyperparameters a measurement's model was built with, as text, to hold both sides to the same."""
 
+TIMED_LEARN = """
+import json, time
+model.learn(total_timesteps=model.n_steps * model.n_envs)  # a warm-up rollout: compiles or loads the kernels
+t0 = time.perf_counter()
+model.learn(total_timesteps=steps, reset_num_timesteps=False)
+print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0), "ppo": described(model)}))
+"""
+"""The timing both sides' measurements end with, once ``model`` and ``steps`` are set."""
+
 BASELINE_MEASURE = """
-import json, sys, time
+import json, sys
 import tether_env  # noqa: F401
 from agents.train import algorithm_kwargs, load_hyperparams, make_vec_env
 from stable_baselines3 import PPO
@@ -74,15 +83,11 @@ venv = VecNormalize(make_vec_env(env_id, env_kwargs, params["env_wrapper"], n_en
 kwargs = algorithm_kwargs(params)
 kwargs["n_steps"] = max(64, 1024 // n_envs)
 model = PPO(params["policy"], venv, seed=0, device="cpu", **kwargs)
-model.learn(total_timesteps=kwargs["n_steps"] * n_envs)
-t0 = time.perf_counter()
-model.learn(total_timesteps=steps, reset_num_timesteps=False)
-print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0), "ppo": described(model)}))
 """
 """The measurement in the baseline's checkout: its own hyperparameter and env helpers."""
 
 MEASURE = """
-import json, sys, tempfile, time
+import json, sys, tempfile
 from agents.train import experiment
 env_id, overrides, ppo = sys.argv[1], json.loads(sys.argv[5]), json.loads(sys.argv[6])
 n_beads, n_envs, steps = (int(a) for a in sys.argv[2:5])
@@ -96,10 +101,6 @@ else:  # the file as it is: python train.py --algo ppo
     hyperparams = {}
 manager = experiment("ppo", env_id, log_folder=tempfile.mkdtemp(), hyperparams=hyperparams)
 model, _ = manager.setup_experiment()
-model.learn(total_timesteps=model.n_steps * model.n_envs)
-t0 = time.perf_counter()
-model.learn(total_timesteps=steps, reset_num_timesteps=False)
-print(json.dumps({"steps_per_s": steps / (time.perf_counter() - t0), "ppo": described(model)}))
 """
 """The measurement here: the model and envs ``python train.py`` builds (the RL Zoo's experiment manager)."""
 
@@ -171,17 +172,9 @@ def baseline_hyperparams(baseline: Path) -> dict:
     return out
 
 
-def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: int, steps: int,
-            ppo: dict | None = None) -> dict:
-    """Env steps per second of PPO's ``learn`` in a fresh process importing ``checkout``'s package.
-
-    ``n_envs`` 0 takes the hyperparameter file's envs and its arguments, and ``n_beads`` 0
-    its bead count too; ``ppo`` overrides the file's PPO hyperparameters (this checkout only).
-    Returns ``{"steps_per_s": ..., "ppo": ...}``, the second the model's hyperparameters as text.
-    """
+def _run(checkout: Path, script: str, args: list[str]) -> dict:
+    """The JSON line a script prints last, run in a fresh process importing ``checkout``'s package."""
     env = dict(os.environ, PYTHONPATH=str(checkout))
-    args = [env_id, str(n_beads), str(n_envs), str(steps), json.dumps(overrides), json.dumps(ppo or {})]
-    script = DESCRIBE + (MEASURE if checkout == REPO else BASELINE_MEASURE)
     out = subprocess.run(
         [sys.executable, "-c", script, *args], cwd=checkout, env=env, capture_output=True, text=True, check=False
     )
@@ -190,14 +183,21 @@ def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: 
     return dict(json.loads(out.stdout.strip().splitlines()[-1]))
 
 
+def measure(checkout: Path, env_id: str, overrides: dict, n_beads: int, n_envs: int, steps: int,
+            ppo: dict | None = None) -> dict:
+    """Env steps per second of PPO's ``learn`` in a fresh process importing ``checkout``'s package.
+
+    ``n_envs`` 0 takes the hyperparameter file's envs and its arguments, and ``n_beads`` 0
+    its bead count too; ``ppo`` overrides the file's PPO hyperparameters (this checkout only).
+    Returns ``{"steps_per_s": ..., "ppo": ...}``, the second the model's hyperparameters as text.
+    """
+    args = [env_id, str(n_beads), str(n_envs), str(steps), json.dumps(overrides), json.dumps(ppo or {})]
+    return _run(checkout, DESCRIBE + (MEASURE if checkout == REPO else BASELINE_MEASURE) + TIMED_LEARN, args)
+
+
 def measure_env(checkout: Path, env_id: str, kwargs: dict, steps: int) -> float:
     """Env steps per second of CPU time of ``checkout``'s env alone, with no PPO, on one core."""
-    env = dict(os.environ, PYTHONPATH=str(checkout))
-    out = subprocess.run([sys.executable, "-c", ENV_MEASURE, env_id, json.dumps(kwargs), str(steps)], cwd=checkout,
-                         env=env, capture_output=True, text=True, check=False)
-    if out.returncode != 0:
-        raise RuntimeError(f"env measurement in {checkout} failed:\n{out.stderr[-3000:]}")
-    return float(json.loads(out.stdout.strip().splitlines()[-1])["steps_per_s"])
+    return float(_run(checkout, ENV_MEASURE, [env_id, json.dumps(kwargs), str(steps)])["steps_per_s"])
 
 
 def same_hyperparams(baseline: dict, ours: dict) -> None:
