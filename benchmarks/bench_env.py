@@ -22,12 +22,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from machine import machine
 
 import tether_env  # noqa: F401  (registers the envs)
 from tether_env.simulate import clear_nominal_cache
@@ -99,7 +99,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000, help="env steps per steps-per-second measurement")
     args = parser.parse_args()
     allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else [0]
-    out: dict[str, object] = {"machine": platform.processor() or platform.machine(), "cores": len(allowed)}
+    out: dict[str, object] = {"machine": machine(), "cores": len(allowed)}
     # the vector first, before this process is pinned: its workers would inherit the pin
     two = steps_per_second(2, args.steps) if len(allowed) >= 2 else float("nan")
     pin({allowed[-1]})
