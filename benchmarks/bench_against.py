@@ -1,7 +1,7 @@
 """PPO training throughput of this checkout against an earlier commit, measured side by side in one run.
 
 Run ``python benchmarks/bench_against.py [--baseline dc997bf] [--beads 100 25] [--envs 1 4 16]
-[--steps 8192] [--json PATH]``. It unpacks the baseline commit (``git archive``) into a
+[--steps 8192] [--repeats R] [--json PATH]``. It unpacks the baseline commit (``git archive``) into a
 scratch folder and, for each bead count, times PPO's ``learn`` (rollouts and gradient
 updates, no evaluation callback) there and here in turn, each in a fresh process with its
 own package on the path:
@@ -30,6 +30,12 @@ envs``, at least 64). Each measurement reports the PPO hyperparameters its model
 built with; the run stops if those of the baseline and of this checkout's same
 configuration differ in anything but ``n_steps``. The figure is env steps per second of
 the whole ``learn`` call, after a warm-up rollout that compiles or loads the compiled code.
+
+With ``--repeats R`` the PPO measurements are made R times, the baseline's and this
+checkout's in turn each time, and each figure is the median of its R. The speed of a shared
+machine drifts (here by up to two times within an hour), so the ratio is taken within each
+repeat, of this checkout's configuration with the highest median over the baseline measured
+just before it, and reported as the median of those R ratios, each listed beside it.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ import argparse
 import inspect
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tarfile
@@ -225,6 +232,8 @@ def main() -> None:
     parser.add_argument("--envs", type=int, nargs="+", default=[1, 4, 16], help="sub-envs of this checkout")
     parser.add_argument("--tail-beads", type=int, default=10, help="beads of the coarse tail (0: not measured)")
     parser.add_argument("--steps", type=int, default=8192, help="training steps per measurement")
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="PPO measurements of each side, in turn (figures: medians; the ratio: of pairs)")
     parser.add_argument("--json", type=Path, default=None, help="write the numbers here")
     args = parser.parse_args()
     out: dict = {"machine": machine(),
@@ -234,25 +243,35 @@ def main() -> None:
         ppo, config = baseline_hyperparams(baseline), baseline_env_kwargs(baseline)
         out["hyperparams"], out["env_kwargs"] = ppo, config
         for n_beads in args.beads:
-            first = measure(baseline, *BASELINE, n_beads, 1, args.steps)
-            row = {"baseline_1_env": first["steps_per_s"]}
             variants = {"": config}  # the full flight, then with the tail
             if args.tail_beads:
                 variants["_tail"] = {**config, "tail_beads": args.tail_beads}
-            for suffix, overrides in variants.items():
-                for n_envs in args.envs:
-                    ours = measure(REPO, OURS, overrides, n_beads, n_envs, args.steps, ppo)
-                    same_hyperparams(first["ppo"], ours["ppo"])
-                    row[f"ours_{n_envs}_envs{suffix}"] = ours["steps_per_s"]
+            repeats: dict[str, list[float]] = {}
+            for _ in range(args.repeats):  # the baseline and this checkout in turn, each repeat
+                first = measure(baseline, *BASELINE, n_beads, 1, args.steps)
+                repeats.setdefault("baseline_1_env", []).append(first["steps_per_s"])
+                for suffix, overrides in variants.items():
+                    for n_envs in args.envs:
+                        ours = measure(REPO, OURS, overrides, n_beads, n_envs, args.steps, ppo)
+                        same_hyperparams(first["ppo"], ours["ppo"])
+                        repeats.setdefault(f"ours_{n_envs}_envs{suffix}", []).append(ours["steps_per_s"])
+            row: dict = {key: statistics.median(values) for key, values in repeats.items()}
             row["train_py_default"] = measure(REPO, *DEFAULT, n_beads, 0, args.steps)["steps_per_s"]
             theirs = {**_file_entry(baseline, BASELINE[0])["env_kwargs"], **BASELINE[1], "n_beads": n_beads}
             row["env_alone_baseline"] = measure_env(baseline, BASELINE[0], theirs, args.steps)
             for suffix, overrides in variants.items():
                 row[f"env_alone{suffix}"] = measure_env(REPO, OURS, {**overrides, "n_beads": n_beads}, args.steps)
-            row["best_ratio"] = max(v for k, v in row.items() if k.startswith("ours")) / row["baseline_1_env"]
+            best = max((k for k in repeats if k.startswith("ours")), key=lambda k: row[k])
+            paired = [a / b for a, b in zip(repeats[best], repeats["baseline_1_env"], strict=True)]
+            row["best"], row["best_ratio"] = best, statistics.median(paired)
             row["default_ratio"] = row["train_py_default"] / row["baseline_1_env"]
+            if args.repeats > 1:
+                row["repeats"], row["best_ratios"] = repeats, paired
             out["beads"][str(n_beads)] = row
-            print(f"{n_beads} beads: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items()), flush=True)
+            print(f"{n_beads} beads: " + ", ".join(f"{k} {v:.2f}" for k, v in row.items() if isinstance(v, float)),
+                  flush=True)
+            if args.repeats > 1:
+                print(f"  {best} / baseline, each repeat: " + ", ".join(f"{r:.2f}" for r in paired), flush=True)
         # python train.py --algo ppo as it runs: the file's envs, bead count and hyperparameters
         out["train_py_no_flag"] = measure(REPO, *DEFAULT, 0, 0, args.steps)["steps_per_s"]
         print(f"train.py, no flag: {out['train_py_no_flag']:.2f}", flush=True)
