@@ -99,3 +99,17 @@ def test_a_no_brake_flight_that_diverged_in_a_batch_piece_raises_when_finished()
         nominal_impact_with_tail_ft(scenario, 4)
     assert nominal_tail_flight(scenario, 4) is not flight  # dropped: the next call starts afresh
     clear_tail_cache()
+
+
+def test_the_no_brake_shortcut_check_writes_its_errors(tmp_path):
+    from agents.nominal_check import main as check
+
+    out = tmp_path / "nominal.json"
+    assert check(["--scenarios", "2", "--beads", "12", "--coarse", "6", "--sweep-points", "5", "--json", str(out)]) == 0
+    import json
+
+    report = json.loads(out.read_text())
+    assert report["coarser_lines"]["coarse"]["6"]["shift_ft_max"] > 0.0  # a coarser line lands elsewhere
+    assert set(report["interpolated_map"]) == {"drop_speed_fps", "mass_ratio", "drag_ratio", "stiffness_factor"}
+    with pytest.raises(ValueError, match="sweep_points"):
+        check(["--sweep-points", "4"])
