@@ -143,8 +143,8 @@ def measure(n_envs: int, n_beads: int, tail_beads: int | None, steps: int, warmu
         costs = [n * (a + b * nodes) for n, nodes in round_runs]
         kernel += wall
         work += sum(costs)
-        schedule += wall if len(costs) == 1 else makespan(costs, threads)
-        bound += max(sum(costs) / threads, max(costs, default=0.0)) if len(costs) > 1 else wall
+        schedule += makespan(costs, threads)
+        bound += max(sum(costs) / threads, max(costs, default=0.0))
         runs += len(costs)
     per_step = 1e3 / env_steps  # s in all -> ms per env step
     return {
