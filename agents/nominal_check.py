@@ -38,7 +38,7 @@ from tether_env.metrics import objective_term
 from tether_env.params import ObjectiveParams, Scenario, ScenarioRanges, check_range
 from tether_env.registration import ENV_KWARGS
 from tether_env.simulate import NOMINAL_MAX_TIME_S, Deployment
-from tether_env.tail import DEFAULT_TAIL_BEADS, TailFlight, nominal_impact_with_tail_ft
+from tether_env.tail import DEFAULT_TAIL_BEADS, TailFlight
 
 
 def no_brake_impact_ft(scenario: Scenario, tail_beads: int) -> tuple[tuple[float, float], float]:
@@ -66,8 +66,8 @@ def coarser_lines(scenarios: int, beads: int, coarse: Sequence[int]) -> dict:
             _, _, terminated, truncated, info = env.step(env.neutral_action)
             done = terminated or truncated
         metrics, scenario = info["metrics"], env.scenario
-        reference = nominal_impact_with_tail_ft(scenario, DEFAULT_TAIL_BEADS)
-        full_s.append(no_brake_impact_ft(scenario, DEFAULT_TAIL_BEADS)[1])
+        reference, seconds = no_brake_impact_ft(scenario, DEFAULT_TAIL_BEADS)  # the env's own, to the bit
+        full_s.append(seconds)
         misses.append(metrics["miss_distance_ft"])
         shares.append(metrics["J_miss"] / metrics["objective_J"])
         for n in coarse:
