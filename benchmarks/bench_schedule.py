@@ -7,8 +7,8 @@ privileged observation and a fifth of the episodes at the design point, as
 ``bench_against.py`` trains it), a new scenario every episode, and wraps the two kernel
 entry points that ``tether_env.simulate`` calls (``tether_env.physics.integrate_many`` for
 a round of many runs, ``integrate`` for a round of one) to record each round's wall time
-and each run's kernel steps and node count. From those it splits the time of an env step
-into:
+and each run's kernel steps and nodes in flight. From those it splits the time of an env
+step into:
 
 - **the kernel's work**: each run's steps times the cost of a step with its nodes in flight
   (those off the reel, the mean of the run's first and last step), on one core; the cost of
@@ -107,7 +107,7 @@ class Rounds:
         runs = [(int(s[self.dyn.S_STEPS]) - steps, p.shape[0] - 0.5 * (first + s[self.dyn.S_FIRST]))
                 for p, s, (steps, first) in zip(pos, sc, before, strict=True)]
         self.rounds.append((t1 - t0, runs))
-        self.overhead_s += time.perf_counter() - start - (t1 - t0)
+        self.overhead_s += (t0 - start) + (time.perf_counter() - t1)
         return out
 
     def many(self, *args):
