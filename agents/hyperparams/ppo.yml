@@ -22,6 +22,7 @@ hand-tuned: &hand_tuned      # the first residual's, tuned by hand; not an env i
     log_std_init: -1.5
 TetherReelResidualRandom-v1: &residual  # trial 14 of the residual_25beads study (docs/training.md), mean J 0.255 at 100k steps
   <<: *hand_tuned
+  n_timesteps: 600000        # five seeds at 600k beat those at 300k on validation scenarios 51-200 (docs/training.md)
   n_steps: 2048
   batch_size: 64
   n_epochs: 20
