@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${1:-2}"
-controllers="residual=runs/residual_study14,residual_privileged=runs/residual_privileged"
+controllers="residual=runs/residual_600k,residual_300k=runs/residual_study14,residual_privileged=runs/residual_privileged"
 controllers+=",residual_scheduled=runs/residual_scheduled,residual_scheduled_slew=slew:0.02:runs/residual_scheduled"
 controllers+=",residual_scheduled_slew_loop=runs/residual_scheduled_slew_loop"
 controllers+=",rate=runs/rate_study30,force=runs/force_100ms"
