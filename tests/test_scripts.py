@@ -220,3 +220,38 @@ def test_scheduled_taper_starts_from_the_taper_and_keeps_it_unless_the_search_be
     assert len(record["validation_J"]) == 2 and len(record["weights"]) == 5
     printed = capsys.readouterr().out
     assert "validation 1-2: scheduled" in printed and "of the validation scenarios" in printed
+
+
+def test_same_run_tells_a_run_from_a_copy_with_one_number_moved_one_ulp(tmp_path, capsys):
+    import pickle
+    import shutil
+
+    import numpy as np
+
+    module = load_script("same_run")
+    runs = SCRIPTS.parent / "runs" / "residual_600k"
+    run = runs / "seed_4" / "ppo" / "TetherReelResidualRandom-v1_1"
+    assert module.main([str(run), str(run)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "6 of 6 compared files the same"
+    copy = tmp_path / "copy"
+    shutil.copytree(run, copy)
+    with (copy / "best_model.vecnormalize.pkl").open("rb") as file:
+        normalize = pickle.load(file)
+    normalize.obs_rms.var[3] = np.nextafter(normalize.obs_rms.var[3], np.inf)
+    normalize.__dict__.update(venv=None, class_attributes={}, returns=None)  # what VecNormalize's pickling drops
+    with (copy / "best_model.vecnormalize.pkl").open("wb") as file:
+        pickle.dump(normalize, file)
+    shutil.copy(runs / "seed_3" / "ppo" / "TetherReelResidualRandom-v1_1" / "best_model.zip", copy)
+    evaluations = dict(np.load(copy / "evaluations.npz"))
+    evaluations["results"][-1, 0] = np.nextafter(evaluations["results"][-1, 0], 0.0)
+    np.savez(copy / "evaluations.npz", **evaluations)
+    (copy / "rl_model_600064_steps.zip").unlink()
+    assert module.compare(run, copy) == {
+        "best_model.vecnormalize.pkl": "differs", "best_model.zip": "differs", "evaluations.json": "same",
+        "evaluations.npz": "differs", "rl_model_600064_steps.zip": "only in A",
+        "rl_model_vecnormalize_600064_steps.pkl": "same"}
+    assert module.main([str(run), str(copy)]) == 1
+    (tmp_path / "empty").mkdir()
+    assert module.main([str(tmp_path / "empty"), str(tmp_path / "empty")]) == 1  # nothing compared is no verdict
+    with pytest.raises(ValueError, match=r"run folder .* is not a folder"):
+        module.compare(run, tmp_path / "missing")
