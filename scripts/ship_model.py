@@ -17,7 +17,8 @@ models/NAME.zip`` read:
 - ``NAME.evaluations.json``: its run's evaluations during training;
 - ``NAME.config.json``: the algorithm, env and env arguments (those it trained with and
   those its evaluations flew), the seed, its hyperparameters, its run's command and git
-  revision (``<env>/provenance.json``, which it must have), the study's command,
+  revision (``<env>/provenance.json``, which it must have) and each resume's checkpoint,
+  command and revision (``resumes``, empty for a run trained in one go), the study's command,
   the choice (each seed's mean J on the scenarios it was chosen on) and, with a slew
   limit, ``max_action_change`` and the specification to fly it by (``fly_as``).
 
@@ -118,6 +119,8 @@ def main(argv: list[str] | None = None) -> None:
     record = json.loads(provenance.read_text())
     config.update({key: record.get(key) for key in ("git_revision", "trained_agent", "resumed_from")})
     config["command"] = portable_command(record["command"])
+    config["resumes"] = [{**resume, "command": portable_command(resume["command"])}
+                         for resume in record.get("resumes", [])]
     import yaml
 
     config["hyperparams"] = dict(yaml.unsafe_load((zoo[1] / "config.yml").read_text()))

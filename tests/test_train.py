@@ -521,6 +521,9 @@ def test_a_stopped_seed_goes_on_from_its_last_checkpoint_and_an_unstarted_one_st
     assert f" --seed {config['seed']} -f {tmp_path}" in config["command"]
     # seed 0 went on from its checkpoint; seed 1, stopped before its first, started again
     assert config["resumed_from"] == {0: "rl_model_128_steps.zip", 1: None}[config["seed"]]
+    resumes = {0: ["rl_model_128_steps.zip"], 1: []}[config["seed"]]  # each with its own command
+    assert [r["checkpoint"] for r in config["resumes"]] == resumes
+    assert all(r["command"].startswith("python train.py --resume ") for r in config["resumes"])
     from agents.evaluate import evaluate
 
     shipped = evaluate(str(tmp_path / "models" / "tiny.zip"), "validation", first=2)
