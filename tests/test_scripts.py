@@ -120,6 +120,38 @@ def test_selection_check_flies_each_kept_model_past_the_scenarios_its_runs_were_
         module.main([str(study), "--skip", "200"])
 
 
+def test_checkpoint_choice_flies_checkpoints_as_their_records_say_and_judges_past_them(tmp_path, capsys):
+    import json
+    import shutil
+
+    # runs/ keeps no checkpoint at an evaluation; seed 4 of the 1M rate study kept its last one,
+    # 1,000,000 steps, so its kept model and statistics are that evaluation's checkpoint
+    source = SCRIPTS.parent / "runs" / "rate_study30_1m" / "seed_4" / "ppo" / "TetherReelRateRandom-v1_1"
+    study = tmp_path / "study"
+    for seed in (0, 1):
+        run = study / f"seed_{seed}" / "ppo" / source.name
+        shutil.copytree(source, run)
+        shutil.copy(run / "best_model.zip", run / "rl_model_1000000_steps.zip")
+        shutil.copy(run / "best_model.vecnormalize.pkl", run / "rl_model_vecnormalize_1000000_steps.pkl")
+    module = load_script("checkpoint_choice")
+    out = tmp_path / "J.json"
+    argv = [str(study), "--every", "50", "--from", "1000000", "--choose-on", "20", "--skip", "199", "--jobs", "1"]
+    assert module.main([*argv, "--json", str(out)]) == 0  # each checkpoint's first 20 equal its record's
+    record = json.loads(out.read_text())
+    assert record["chosen"] == {name: {"0": 1000000, "1": 1000000} for name in ("first_20_record", "first_20")}
+    assert sorted(record["candidates_J"]) == ["seed_0@1000000", "seed_1@1000000"]
+    assert record["judged_J"]["seed_0@1000000"] == record["judged_J"]["seed_0@kept"]
+    assert capsys.readouterr().out.splitlines()[0] == "2 candidates flown on validation 1-20; judged on 200-200"
+    other = SCRIPTS.parent / "runs" / "rate_study30_1m" / "seed_1" / "ppo" / source.name / "best_model.zip"
+    shutil.copy(other, study / "seed_1" / "ppo" / source.name / "rl_model_1000000_steps.zip")
+    with pytest.raises(SystemExit, match=r"seed_1@1000000: its checkpoint flies J"):  # not the model evaluated
+        module.main(argv)
+    with pytest.raises(SystemExit, match=r"no rl_model_1000000_steps\.zip"):
+        module.main([str(SCRIPTS.parent / "runs" / "rate_study30_2m"), *argv[1:]])
+    with pytest.raises(SystemExit, match="--skip at least --choose-on"):
+        module.main([str(study), "--every", "5", "--choose-on", "50", "--skip", "20"])
+
+
 def test_selection_check_flies_a_slew_limit_as_a_study_of_its_own(tmp_path):
     import json
 
