@@ -71,6 +71,10 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("--every and --choose-on must be at least 1, and --skip at least --choose-on")
     folders = [seed_runs(s) for s in args.studies]
     records = {seed: json.loads((run / "evaluations.json").read_text()) for seed, run in sorted(folders[0].items())}
+    for seed, record in records.items():
+        if args.choose_on < len(record["scenarios"]):
+            raise SystemExit(f"--choose-on {args.choose_on}: seed {seed}'s run evaluated on the first "
+                             f"{len(record['scenarios'])}; choose on at least those")
     candidates = {seed: [e for e in record["evaluations"][args.every - 1::args.every] if e["timesteps"] >= args.start]
                   for seed, record in records.items()}
     choose_on = scenario_set("validation", first=args.choose_on)

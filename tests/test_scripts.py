@@ -150,6 +150,8 @@ def test_checkpoint_choice_flies_checkpoints_as_their_records_say_and_judges_pas
         module.main([str(SCRIPTS.parent / "runs" / "rate_study30_2m"), *argv[1:]])
     with pytest.raises(SystemExit, match="--skip at least --choose-on"):
         module.main([str(study), "--every", "5", "--choose-on", "50", "--skip", "20"])
+    with pytest.raises(SystemExit, match="evaluated on the first 20"):
+        module.main([*argv[:5], "--choose-on", "10", *argv[7:]])
 
 
 def test_selection_check_flies_a_slew_limit_as_a_study_of_its_own(tmp_path):
