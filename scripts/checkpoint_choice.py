@@ -30,12 +30,13 @@ import numpy as np
 from agents.evaluate import episode_J
 from agents.robustness import PolicyEntry, fly_all
 from agents.scenarios import scenario_set
-from agents.seeds import interval_estimates, seed_number
+from agents.seeds import evaluated_run, interval_estimates, seed_number
 
 
 def seed_runs(study: Path) -> dict[int, Path]:
-    """Each seed's run folder (``seed_S/<algo>/<env>_1``) of a study, by seed."""
-    return {seed_number(f.parent): f.parent for f in Path(study).glob("seed_*/*/*/evaluations.json")}
+    """Each seed's run folder with evaluations (``seed_S/<algo>/<env>_1``) of a study, by seed."""
+    folders = sorted(Path(study).glob("seed_*"), key=seed_number)
+    return {seed_number(f): run for f in folders if (run := evaluated_run(f)) is not None}
 
 
 def checkpoint(runs: list[Path], steps: int) -> Path:
