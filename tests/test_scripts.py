@@ -154,6 +154,43 @@ def test_checkpoint_choice_flies_checkpoints_as_their_records_say_and_judges_pas
         module.main([*argv[:5], "--choose-on", "10", *argv[7:]])
 
 
+def test_statistics_swap_flies_one_checkpoint_s_weights_with_another_s_statistics(tmp_path, capsys):
+    import json
+    import shutil
+
+    import numpy as np
+
+    # seed 4 of the 1M rate study kept its last evaluation (1,000,000 steps); seed 1's kept model is
+    # another checkpoint, put in as one at a step its record lacks
+    runs = SCRIPTS.parent / "runs" / "rate_study30_1m"
+    source = runs / "seed_4" / "ppo" / "TetherReelRateRandom-v1_1"
+    other = runs / "seed_1" / "ppo" / source.name
+    run = tmp_path / source.name
+    shutil.copytree(source, run)
+    for steps, folder in ((1000000, source), (7, other)):
+        shutil.copy(folder / "best_model.zip", run / f"rl_model_{steps}_steps.zip")
+        shutil.copy(folder / "best_model.vecnormalize.pkl", run / f"rl_model_vecnormalize_{steps}_steps.pkl")
+    module = load_script("statistics_swap")
+    out = tmp_path / "J.json"
+    assert module.main([str(run), "--steps", "1000000", "7", "--first", "2", "--jobs", "1", "--json", str(out)]) == 0
+    J = json.loads(out.read_text())["J"]
+    assert sorted(J) == ["1000000/1000000", "1000000/7", "7/1000000", "7/7"]
+    kept = min(json.loads((other / "evaluations.json").read_text())["evaluations"], key=lambda e: e["objective_J_mean"])
+    assert np.allclose(J["7/7"], kept["objective_J"][:2], rtol=1e-9, atol=0.0)  # seed 1's own flight
+    assert J["1000000/7"] != J["1000000/1000000"] and J["7/1000000"] != J["7/7"]  # the statistics do act
+    assert "| 1000000 |" in capsys.readouterr().out
+    shutil.copy(other / "best_model.zip", run / "rl_model_1000000_steps.zip")
+    with pytest.raises(SystemExit, match="checkpoint 1000000 flies J"):  # not the model its record evaluated
+        module.main([str(run), "--steps", "1000000", "7", "--first", "2", "--jobs", "1"])
+    with pytest.raises(SystemExit, match=r"no rl_model_5_steps\.zip"):
+        module.main([str(run), "--steps", "5", "7"])
+    shutil.copy(other / "best_model.zip", run / "rl_model_5_steps.zip")
+    with pytest.raises(SystemExit, match=r"no rl_model_vecnormalize_5_steps\.pkl"):
+        module.main([str(run), "--steps", "5", "7"])
+    with pytest.raises(SystemExit, match="at least two different"):
+        module.main([str(run), "--steps", "7", "7"])
+
+
 def test_selection_check_flies_a_slew_limit_as_a_study_of_its_own(tmp_path):
     import json
 
