@@ -1,0 +1,38 @@
+!!python/object/apply:collections.OrderedDict
+- - - batch_size
+    - 256
+  - - clip_range
+    - 0.2
+  - - ent_coef
+    - 1.0460101973166031e-07
+  - - env_kwargs
+    - n_beads: 25
+  - - env_wrapper
+    - tether_env.wrappers.LogObjectiveReward
+  - - eval_env_kwargs
+    - n_beads: 100
+  - - gae_lambda
+    - 0.9861521512753325
+  - - gamma
+    - 0.9961539098583856
+  - - learning_rate
+    - lin_0.00018538489097348734
+  - - max_grad_norm
+    - 0.43341094761317234
+  - - n_envs
+    - 1
+  - - n_epochs
+    - 10
+  - - n_steps
+    - 1024
+  - - n_timesteps
+    - 300000
+  - - normalize
+    - '{''norm_obs'': True, ''norm_reward'': False}'
+  - - policy
+    - MlpPolicy
+  - - policy_kwargs
+    - log_std_init: -1.9853850960780077
+      net_arch:
+      - 64
+      - 64
