@@ -1,4 +1,4 @@
-"""Which of a run's checkpoints moves its J: the network's weights or its observation statistics.
+"""What moves a run's J between checkpoints: the network's weights or its observation statistics.
 
 ``python scripts/statistics_swap.py RUN --steps 940000 1000000 [--first 20] [--jobs 2] [--json FILE]``
 
