@@ -1,7 +1,7 @@
 """Each seed's checkpoint chosen on more validation scenarios than its run evaluated on, and how far it carries.
 
 ``python scripts/checkpoint_choice.py STUDY [STUDY ...] --every 5 [--from STEPS] [--choose-on 50] [--skip 50]
-[--jobs 2] [--json FILE]``
+[--by mean|iqm] [--jobs 2] [--json FILE]``
 
 A run keeps the evaluation with the lowest mean J on the first 20 validation scenarios
 (``--eval-episodes``), one of every evaluation it made. This tries the other choice: the
@@ -9,8 +9,10 @@ candidates are every ``--every``-th evaluation of each seed's run (the first stu
 ``--from`` steps on), each flown from its checkpoint (``rl_model_<steps>_steps.zip`` with its
 statistics, found in the seed's run folder of any STUDY, e.g. a run and the one it was
 resumed from) on the first ``--choose-on`` validation scenarios; the lowest mean J there is
-chosen. For comparison, the same candidates chosen on the run's own first 20 (from its
-record, nothing flown). Both choices, and the run's kept model, then fly validation scenarios
+chosen, or with ``--by iqm`` the lowest interquartile mean (rliable's, the mean of the
+middle half of the scenarios' J, which one scenario's snatch does not sway). For comparison,
+the same candidates chosen by the same statistic on the run's own first 20 (from its record,
+nothing flown). Both choices, and the run's kept model, then fly validation scenarios
 ``--skip`` + 1 on (none of them chose on those), and each choice's mean and IQM over seeds
 with 95 % stratified-bootstrap intervals (``rliable``) are printed. A checkpoint's J on its
 run's evaluation scenarios is checked against the record (the same weights and statistics
@@ -56,6 +58,17 @@ def summary(name: str, rows: np.ndarray) -> str:
             + ", ".join(f"{m:.4g}" for m in rows.mean(axis=1)))
 
 
+def iqm(values: list[float]) -> float:
+    """The interquartile mean (rliable's) of one candidate's J over scenarios."""
+    from rliable import metrics
+
+    return float(metrics.aggregate_iqm(np.asarray(values, dtype=float)))
+
+
+STATISTICS = {"mean": lambda values: float(np.mean(values)), "iqm": iqm}
+"""What a candidate is chosen by: the lowest of these over its J on the scenarios it is chosen on."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Fly, choose and print (module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -65,6 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--from", dest="start", type=int, default=0, help="candidates from this many steps on")
     parser.add_argument("--choose-on", type=int, default=50, help="the first N validation scenarios (default 50)")
     parser.add_argument("--skip", type=int, default=50, help="judged on validation scenarios past this (default 50)")
+    parser.add_argument("--by", choices=sorted(STATISTICS), default="mean",
+                        help="choose the lowest mean (default) or IQM of J over the scenarios")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--json", type=Path, default=None, help="save the candidates' and choices' J here")
     args = parser.parse_args(argv)
@@ -92,9 +107,10 @@ def main(argv: list[str] | None = None) -> int:
             recorded, again = np.array(e["objective_J"]), np.array(J[label][:n])
             if not np.allclose(recorded, again, rtol=1e-9, atol=0.0):
                 raise SystemExit(f"{label}: its checkpoint flies J {again[:3]}..., its record {recorded[:3]}...")
-        chosen["first_20_record"][seed] = min(evaluations, key=lambda e: e["objective_J_mean"])["timesteps"]
+        statistic = STATISTICS[args.by]
+        chosen["first_20_record"][seed] = min(evaluations, key=lambda e: statistic(e["objective_J"]))["timesteps"]
         chosen[f"first_{args.choose_on}"][seed] = min(
-            evaluations, key=lambda e: np.mean(J[f"seed_{seed}@{e['timesteps']}"]))["timesteps"]
+            evaluations, key=lambda e: statistic(J[f"seed_{seed}@{e['timesteps']}"]))["timesteps"]
     judge = scenario_set("validation")[args.skip:]
     kept = [PolicyEntry(f"seed_{seed}@kept", str(run / "best_model.zip")) for seed, run in sorted(folders[0].items())]
     picks = sorted({f"seed_{s}@{t}" for choice in chosen.values() for s, t in choice.items()})
@@ -102,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     judged = {e.label: [episode_J(x) for x in f] for e, f in zip(held, fly_all(held, judge, jobs=args.jobs),
                                                                    strict=True)}
     print(f"{sum(map(len, candidates.values()))} candidates flown on validation 1-{args.choose_on}; "
-          f"judged on {args.skip + 1}-{args.skip + len(judge)}")
+          f"judged on {args.skip + 1}-{args.skip + len(judge)}; chosen by {args.by}")
     rows = {"kept by the run": np.array([judged[e.label] for e in kept])}
     for name, choice in chosen.items():
         print(f"chosen on {name}: " + ", ".join(f"seed {s} at {t}" for s, t in choice.items()))
@@ -110,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, matrix in rows.items():
         print(summary(name, matrix))
     if args.json:
-        record = {"choose_on": args.choose_on, "skip": args.skip, "chosen": chosen,
+        record = {"choose_on": args.choose_on, "skip": args.skip, "by": args.by, "chosen": chosen,
                   "candidates_J": J, "judged_J": judged}
         args.json.write_text(json.dumps(record, indent=1) + "\n")
     return 0

@@ -141,7 +141,14 @@ def test_checkpoint_choice_flies_checkpoints_as_their_records_say_and_judges_pas
     assert record["chosen"] == {name: {"0": 1000000, "1": 1000000} for name in ("first_20_record", "first_20")}
     assert sorted(record["candidates_J"]) == ["seed_0@1000000", "seed_1@1000000"]
     assert record["judged_J"]["seed_0@1000000"] == record["judged_J"]["seed_0@kept"]
-    assert capsys.readouterr().out.splitlines()[0] == "2 candidates flown on validation 1-20; judged on 200-200"
+    assert capsys.readouterr().out.splitlines()[0] == ("2 candidates flown on validation 1-20; judged on 200-200; "
+                                                       "chosen by mean")
+    assert module.main([*argv, "--by", "iqm", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["by"] == "iqm" and json.loads(out.read_text())["chosen"] == record["chosen"]
+    snatch, steady = [0.1, 0.1, 0.1, 0.1, 50.0], [1.0] * 5  # one scenario's snatch sways the mean, not the IQM
+    assert module.STATISTICS["mean"](snatch) > module.STATISTICS["mean"](steady)
+    assert module.STATISTICS["iqm"](snatch) == pytest.approx(0.1)
+    assert module.STATISTICS["iqm"](steady) == pytest.approx(1.0)
     other = SCRIPTS.parent / "runs" / "rate_study30_1m" / "seed_1" / "ppo" / source.name / "best_model.zip"
     shutil.copy(other, study / "seed_1" / "ppo" / source.name / "rl_model_1000000_steps.zip")
     with pytest.raises(SystemExit, match=r"seed_1@1000000: its checkpoint flies J"):  # not the model evaluated
