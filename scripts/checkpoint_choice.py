@@ -1,4 +1,4 @@
-"""Each seed's checkpoint chosen on more validation scenarios than its run evaluated on, and how far it carries.
+"""Each seed's checkpoint chosen again, on more validation scenarios or by another statistic, and how far it carries.
 
 ``python scripts/checkpoint_choice.py STUDY [STUDY ...] --every 5 [--from STEPS] [--choose-on 50] [--skip 50]
 [--by mean|iqm] [--jobs 2] [--json FILE]``
@@ -100,6 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     flown = dict(zip((e.label for e in entries), fly_all(entries, choose_on, jobs=args.jobs), strict=True))
     J = {label: [episode_J(x) for x in flights] for label, flights in flown.items()}
     chosen: dict[str, dict[int, int]] = {"first_20_record": {}, f"first_{args.choose_on}": {}}
+    statistic = STATISTICS[args.by]
     for seed, evaluations in candidates.items():
         n = len(records[seed]["scenarios"])
         for e in evaluations:
@@ -107,7 +108,6 @@ def main(argv: list[str] | None = None) -> int:
             recorded, again = np.array(e["objective_J"]), np.array(J[label][:n])
             if not np.allclose(recorded, again, rtol=1e-9, atol=0.0):
                 raise SystemExit(f"{label}: its checkpoint flies J {again[:3]}..., its record {recorded[:3]}...")
-        statistic = STATISTICS[args.by]
         chosen["first_20_record"][seed] = min(evaluations, key=lambda e: statistic(e["objective_J"]))["timesteps"]
         chosen[f"first_{args.choose_on}"][seed] = min(
             evaluations, key=lambda e: statistic(J[f"seed_{seed}@{e['timesteps']}"]))["timesteps"]
