@@ -134,6 +134,17 @@ def kept_evaluation(run: Path) -> dict[str, Any]:
             "baselines": {k: v["objective_J"] for k, v in record["baselines"].items()}}
 
 
+def flies_as_recorded(flown: Sequence[float], recorded: Sequence[float]) -> bool:
+    """Whether a checkpoint flown again gives its evaluation record's J on the scenarios both cover (to 1e-9).
+
+    The same weights and statistics on the same scenarios give the same flight, so a mismatch
+    means the checkpoint is not the model its record evaluated.
+    """
+    n = min(len(flown), len(recorded))
+    return bool(np.allclose(np.asarray(flown[:n], dtype=float), np.asarray(recorded[:n], dtype=float),
+                            rtol=1e-9, atol=0.0))
+
+
 def bootstrap_intervals(scores: dict[str, np.ndarray], function: Callable[[np.ndarray], np.ndarray],
                         seed: int = 0) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """``rliable``'s point estimates and 95 % stratified-bootstrap intervals of ``function``, seeded.

@@ -32,7 +32,7 @@ import numpy as np
 from agents.evaluate import episode_J
 from agents.robustness import PolicyEntry, fly_all
 from agents.scenarios import scenario_set
-from agents.seeds import evaluated_run, interval_estimates, seed_number
+from agents.seeds import evaluated_run, flies_as_recorded, interval_estimates, seed_number
 
 
 def seed_runs(study: Path) -> dict[int, Path]:
@@ -102,12 +102,11 @@ def main(argv: list[str] | None = None) -> int:
     chosen: dict[str, dict[int, int]] = {"first_20_record": {}, f"first_{args.choose_on}": {}}
     statistic = STATISTICS[args.by]
     for seed, evaluations in candidates.items():
-        n = len(records[seed]["scenarios"])
         for e in evaluations:
             label = f"seed_{seed}@{e['timesteps']}"
-            recorded, again = np.array(e["objective_J"]), np.array(J[label][:n])
-            if not np.allclose(recorded, again, rtol=1e-9, atol=0.0):
-                raise SystemExit(f"{label}: its checkpoint flies J {again[:3]}..., its record {recorded[:3]}...")
+            if not flies_as_recorded(J[label], e["objective_J"]):
+                raise SystemExit(f"{label}: its checkpoint flies J {J[label][:3]}..., "
+                                 f"its record {e['objective_J'][:3]}...")
         chosen["first_20_record"][seed] = min(evaluations, key=lambda e: statistic(e["objective_J"]))["timesteps"]
         chosen[f"first_{args.choose_on}"][seed] = min(
             evaluations, key=lambda e: statistic(J[f"seed_{seed}@{e['timesteps']}"]))["timesteps"]

@@ -29,6 +29,7 @@ import numpy as np
 from agents.evaluate import episode_J
 from agents.robustness import PolicyEntry, fly_all
 from agents.scenarios import scenario_set
+from agents.seeds import flies_as_recorded
 
 
 def paired_checkpoint(run: Path, weights: int, statistics: int, folder: Path) -> Path:
@@ -68,10 +69,8 @@ def main(argv: list[str] | None = None) -> int:
         flown = fly_all(entries, scenario_set("validation", first=args.first), jobs=args.jobs)
     J = {e.label: [episode_J(x) for x in f] for e, f in zip(entries, flown, strict=True)}
     for a in args.steps:
-        if a in recorded:
-            n = min(args.first, len(recorded[a]))
-            if not np.allclose(J[f"{a}/{a}"][:n], recorded[a][:n], rtol=1e-9, atol=0.0):
-                raise SystemExit(f"checkpoint {a} flies J {J[f'{a}/{a}'][:3]}..., its record {recorded[a][:3]}...")
+        if a in recorded and not flies_as_recorded(J[f"{a}/{a}"], recorded[a]):
+            raise SystemExit(f"checkpoint {a} flies J {J[f'{a}/{a}'][:3]}..., its record {recorded[a][:3]}...")
     for name, stat in (("mean", np.mean), ("median", np.median), ("worst", np.max)):
         print(f"\n{name} J on validation 1-{args.first}: weights (rows) with statistics (columns)")
         print("| weights \\ statistics | " + " | ".join(map(str, args.steps)) + " |")
