@@ -7,8 +7,8 @@ the box. Once the mean is past an end by a few standard deviations, every sample
 same action and PPO's update has nothing to pull the mean back with. This flies each model
 (deterministic, as every evaluation does) on the first ``--first`` validation scenarios at
 its evaluation bead count and prints, per scenario, the share of steps at which the mean
-action is above 1 and below -1 (a Gaussian's), the share at which it is within 0.01 of
-either end (a squashed policy's mean, ``tanh`` of the Gaussian's, is never past it), and
+action is above 1 and below -1 (a Gaussian's), the shares at which it is within 0.01 and
+0.1 of either end (a squashed policy's mean, ``tanh`` of the Gaussian's, is never past it), and
 the Gaussian's standard deviation (before the tanh, for a squashed policy). Validation
 only. Written here because neither SB3 nor the RL Zoo reports where a policy's mean lies
 against its bounds.
@@ -64,7 +64,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(
                 f"  scenario {k}: {means.size} steps, mean above 1 at {np.mean(means > 1):.0%},"
                 f" below -1 at {np.mean(means < -1):.0%},"
-                f" within 0.01 of an end at {np.mean(np.abs(means) >= 0.99):.0%};"
+                f" within 0.01 of an end at {np.mean(np.abs(means) >= 0.99):.0%},"
+                f" within 0.1 at {np.mean(np.abs(means) >= 0.9):.0%};"
                 f" spread {spread:.3f}"
             )
     return 0
