@@ -333,3 +333,27 @@ def test_same_run_tells_a_run_from_a_copy_with_one_number_moved_one_ulp(tmp_path
     assert module.main([str(tmp_path / "empty"), str(tmp_path / "empty")]) == 1  # nothing compared is no verdict
     with pytest.raises(ValueError, match=r"run folder .* is not a folder"):
         module.compare(run, tmp_path / "missing")
+
+
+def test_action_saturation_finds_the_collapsed_seed_past_the_box_and_the_good_one_inside():
+    module = load_script("action_saturation")
+    run = SCRIPTS.parent / "runs" / "force_100b" / "seed_{}" / "ppo" / "TetherReelRandom-v1_1"
+    run = run / "rl_model_1000448_steps.zip"
+    (collapsed, spread_collapsed), = module.mean_actions(str(run).format(1), first=1)
+    (good, spread_good), = module.mean_actions(str(run).format(0), first=1)
+    assert 0.4 < (collapsed > 1).mean() < 0.6  # training.md: above 1 at 51 % of its steps on scenario 1
+    assert (good > 1).mean() == 0.0 and spread_good < spread_collapsed
+
+
+def test_initial_spread_starts_squashed_gsde_where_the_gaussian_starts():
+    import gymnasium as gym
+
+    import tether_env  # noqa: F401
+
+    module = load_script("initial_spread")
+    env = gym.make("TetherReelRandom-v1", n_beads=10)
+    gaussian = module.action_spread(env, -1.5, sde=False, seeds=2, draws=100)
+    squashed = module.action_spread(env, -2.6, sde=True, seeds=2, draws=100)
+    assert gaussian == pytest.approx(0.22, abs=0.02)  # exp(-1.5), a few samples clipped
+    assert squashed == pytest.approx(gaussian, rel=0.15)
+    assert module.action_spread(env, -1.5, sde=True, seeds=2, draws=100) > 2 * gaussian
