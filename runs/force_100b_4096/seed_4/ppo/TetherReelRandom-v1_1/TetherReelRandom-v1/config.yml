@@ -1,0 +1,37 @@
+!!python/object/apply:collections.OrderedDict
+- - - batch_size
+    - 128
+  - - clip_range
+    - 0.2
+  - - ent_coef
+    - 0.0
+  - - env_kwargs
+    - n_beads: 100
+      tail_beads: 10
+  - - env_wrapper
+    - tether_env.wrappers.LogObjectiveReward
+  - - eval_env_kwargs
+    - n_beads: 100
+  - - gae_lambda
+    - 0.95
+  - - gamma
+    - 0.999
+  - - learning_rate
+    - lin_0.0003
+  - - n_envs
+    - 1
+  - - n_epochs
+    - 10
+  - - n_steps
+    - 4096
+  - - n_timesteps
+    - 1000000
+  - - normalize
+    - '{''norm_obs'': True, ''norm_reward'': False}'
+  - - policy
+    - MlpPolicy
+  - - policy_kwargs
+    - log_std_init: -1.5
+      net_arch:
+      - 64
+      - 64
