@@ -27,12 +27,15 @@ def mean_actions(model_path: str, first: int) -> list[tuple[np.ndarray, float]]:
     import gymnasium as gym
     import torch as th
 
+    from agents.evaluate import make_policy
     from agents.scenarios import scenario_set
     from agents.trained import load_trained
 
-    policy, config = load_trained(model_path)
-    kwargs = {**config.get("env_kwargs", {}), **config.get("eval_env_kwargs", {})}
-    env = gym.make(config["env"], **kwargs)
+    spec = make_policy(model_path)  # the env and arguments every evaluation flies it in
+    if spec.env_id is None:
+        raise ValueError(f"model must be a trained model (.zip), got {model_path!r}")
+    policy, _ = load_trained(model_path)
+    env = gym.make(spec.env_id, **spec.env_kwargs)
     squashed = bool(getattr(policy.model.policy, "squash_output", False))
     flights = []
     for scenario in scenario_set("validation", first=first):
